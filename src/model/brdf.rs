@@ -1,0 +1,407 @@
+//! The BRDF of bare (Eq. 7) and varnished (Eq. 26) metal in both model
+//! variants, assembled from the named factors of the other modules.
+//!
+//! Every BRDF of the model factors as `scale · F(cos χ, N(λ))`: the
+//! geometry fixes `scale` (D, G, the cosines, the varnish transmittances) and
+//! the facet incidence cos χ; only the Fresnel factor depends on the metal's
+//! index and hence on wavelength. [`Lobe`] is that wavelength-independent
+//! part, computed once per geometry; [`SpectralTerms`] holds the
+//! per-wavelength indices, prepared once per request.
+
+use std::f64::consts::PI;
+
+use super::distribution::{d_beckmann_normalised, d_paper_eq8, Roughness};
+use super::fresnel::{
+    dielectric_transmittance, dielectric_transmittance_over_cos, fresnel, FresnelIndex,
+};
+use super::geometry::Pair;
+use super::varnish::Varnish;
+
+/// The two variants of MODEL.md; the one dispatch point is [`lobe`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Model {
+    /// The published equations (Eq. 7, 8, 18, 26) divided by 4π to be in sr⁻¹.
+    Paper,
+    /// Energy-consistent: normalised Beckmann D, the 1/4 Jacobian,
+    /// varnish-internal cosines and the n² radiance law.
+    #[default]
+    Physical,
+}
+
+impl Model {
+    /// The name used in the API.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Model::Paper => "paper",
+            Model::Physical => "physical",
+        }
+    }
+}
+
+/// What the surface is, apart from the metal's index.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Surface {
+    /// Slope statistics.
+    pub roughness: Roughness,
+    /// `None` for bare metal.
+    pub varnish: Option<Varnish>,
+    /// Model variant.
+    pub model: Model,
+}
+
+/// The wavelength-independent part of one BRDF value:
+/// BRDF(λ) = `scale` · F(`cos_chi`, N(λ)), in sr⁻¹.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lobe {
+    /// Everything but the metal's Fresnel factor, ≥ 0 and finite.
+    pub scale: f64,
+    /// cos ψ′ (or cos ψ′_v under varnish), the facet incidence for F.
+    pub cos_chi: f64,
+}
+
+/// The lobe of `pair` (directions in air), or `None` where the BRDF is
+/// identically zero (|L + E| = 0, cos α ≤ 0, or D underflowed), in which case
+/// no Fresnel factor needs to be computed. `n_v` is the varnish index at the
+/// wavelength of interest, `None` for bare metal.
+pub fn lobe(pair: &Pair, roughness: &Roughness, model: Model, n_v: Option<f64>) -> Option<Lobe> {
+    match n_v {
+        Some(n_v) if n_v != 1.0 => varnished_lobe(pair, roughness, model, n_v),
+        // n_v = 1 is no interface at all: exactly bare metal.
+        _ => bare_lobe(pair, roughness, model),
+    }
+}
+
+/// Bare metal, Eq. (7): paper D_p G/(cos θ cos ψ)/(4π), physical
+/// D_n G/(4 cos ψ cos θ).
+fn bare_lobe(pair: &Pair, roughness: &Roughness, model: Model) -> Option<Lobe> {
+    let hv = pair.half_vector()?;
+    let d_over_4 = match model {
+        Model::Paper => d_paper_eq8(&hv, roughness) / (4.0 * PI),
+        Model::Physical => d_beckmann_normalised(&hv, roughness) / 4.0,
+    };
+    if d_over_4 == 0.0 {
+        return None;
+    }
+    let scale = d_over_4 * hv.g_over_cosines(pair.cos_light, pair.cos_view);
+    Some(Lobe {
+        scale,
+        cos_chi: hv.cos_psi_prime,
+    })
+}
+
+/// Varnished metal, Eq. (20)–(26), for n_v > 1.
+///
+/// * paper: (1 − R_s)(1 − R_i) D_p(α_v) G_v/(cos θ cos ψ)/(4π) — the air
+///   cosines, as published; evaluated as (T(ψ)/cos ψ)(T(θ)/cos θ) D_p G_v so
+///   that it is finite at 90°;
+/// * physical: (1 − R_s)(1 − R_i) D_n(α_v) G_v/(4 cos ψ_v cos θ_v n_v²).
+///
+/// 1 − R_i(θ_v) is taken as 1 − R_s(θ) (Stokes), in closed form.
+fn varnished_lobe(pair: &Pair, roughness: &Roughness, model: Model, n_v: f64) -> Option<Lobe> {
+    let inside = pair.refracted(n_v);
+    let hv = inside.half_vector()?;
+    let scale = match model {
+        Model::Paper => {
+            let d = d_paper_eq8(&hv, roughness);
+            if d == 0.0 {
+                return None;
+            }
+            dielectric_transmittance_over_cos(pair.cos_light, n_v)
+                * dielectric_transmittance_over_cos(pair.cos_view, n_v)
+                * d
+                * hv.g(inside.cos_light, inside.cos_view)
+                / (4.0 * PI)
+        }
+        Model::Physical => {
+            let d = d_beckmann_normalised(&hv, roughness);
+            if d == 0.0 {
+                return None;
+            }
+            dielectric_transmittance(pair.cos_light, n_v)
+                * dielectric_transmittance(pair.cos_view, n_v)
+                * d
+                * hv.g_over_cosines(inside.cos_light, inside.cos_view)
+                / (4.0 * n_v * n_v)
+        }
+    };
+    Some(Lobe {
+        scale,
+        cos_chi: hv.cos_psi_prime,
+    })
+}
+
+/// The metal's index sampled on a request's wavelengths.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IndexSamples {
+    /// Vacuum wavelengths in nm.
+    pub wavelengths_nm: Vec<f64>,
+    /// n(λ) > 0.
+    pub n: Vec<f64>,
+    /// κ(λ) ≥ 0.
+    pub kappa: Vec<f64>,
+}
+
+/// Per-wavelength terms of a request, prepared once: the relative index the
+/// metal's Fresnel factor sees (N or N/n_v) and, with a varnish, n_v itself.
+#[derive(Debug, Clone)]
+pub struct SpectralTerms {
+    /// Wavelengths in nm.
+    pub wavelengths_nm: Vec<f64>,
+    fresnel_index: Vec<FresnelIndex>,
+    varnish: VarnishTerms,
+}
+
+#[derive(Debug, Clone)]
+enum VarnishTerms {
+    /// Bare metal (or n_v = 1).
+    None,
+    /// One n_v for all wavelengths: one lobe per geometry.
+    Constant(f64),
+    /// n_v(λ): refraction, D and G per wavelength.
+    Dispersive(Vec<f64>),
+}
+
+impl SpectralTerms {
+    /// Prepares the per-wavelength terms of `index` under `varnish`.
+    pub fn new(index: &IndexSamples, varnish: Option<&Varnish>) -> Self {
+        let n_v: Vec<f64> = match varnish {
+            Some(v) => index.wavelengths_nm.iter().map(|&l| v.index_at(l)).collect(),
+            None => vec![1.0; index.wavelengths_nm.len()],
+        };
+        let fresnel_index = (0..n_v.len())
+            .map(|i| FresnelIndex::relative(index.n[i], index.kappa[i], n_v[i]))
+            .collect();
+        let varnish = match varnish {
+            None => VarnishTerms::None,
+            Some(v) if !v.is_dispersive() => match v.index_at(0.0) {
+                n if n == 1.0 => VarnishTerms::None,
+                n => VarnishTerms::Constant(n),
+            },
+            Some(_) => VarnishTerms::Dispersive(n_v),
+        };
+        SpectralTerms {
+            wavelengths_nm: index.wavelengths_nm.clone(),
+            fresnel_index,
+            varnish,
+        }
+    }
+
+    /// Number of wavelengths.
+    pub fn len(&self) -> usize {
+        self.wavelengths_nm.len()
+    }
+
+    /// True when there are no wavelengths.
+    pub fn is_empty(&self) -> bool {
+        self.wavelengths_nm.is_empty()
+    }
+
+    /// True when the varnish (if any) is dispersive.
+    pub fn varnish_is_dispersive(&self) -> bool {
+        matches!(self.varnish, VarnishTerms::Dispersive(_))
+    }
+
+    /// Adds `weight` · BRDF(λ) of the air pair `pair` to `out` (one slot per
+    /// wavelength). Returns false, having touched nothing, when the BRDF is
+    /// zero at every wavelength. The lobe is computed once unless the
+    /// varnish disperses.
+    pub fn accumulate(
+        &self,
+        pair: &Pair,
+        roughness: &Roughness,
+        model: Model,
+        weight: f64,
+        out: &mut [f64],
+    ) -> bool {
+        debug_assert_eq!(out.len(), self.len());
+        match &self.varnish {
+            VarnishTerms::None | VarnishTerms::Constant(_) => {
+                let n_v = match self.varnish {
+                    VarnishTerms::Constant(n_v) => Some(n_v),
+                    _ => None,
+                };
+                let Some(lobe) = lobe(pair, roughness, model, n_v) else {
+                    return false;
+                };
+                let scale = weight * lobe.scale;
+                for (slot, index) in out.iter_mut().zip(&self.fresnel_index) {
+                    *slot += scale * fresnel(lobe.cos_chi, *index);
+                }
+                true
+            }
+            VarnishTerms::Dispersive(n_v) => {
+                let mut any = false;
+                for ((slot, index), &n_v) in out.iter_mut().zip(&self.fresnel_index).zip(n_v) {
+                    if let Some(lobe) = lobe(pair, roughness, model, Some(n_v)) {
+                        *slot += weight * lobe.scale * fresnel(lobe.cos_chi, *index);
+                        any = true;
+                    }
+                }
+                any
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::distribution::Roughness;
+    use crate::model::geometry::Direction;
+    use crate::model::varnish::VarnishIndex;
+
+    fn single(n: f64, kappa: f64) -> IndexSamples {
+        IndexSamples {
+            wavelengths_nm: vec![650.0],
+            n: vec![n],
+            kappa: vec![kappa],
+        }
+    }
+
+    fn eval(pair: &Pair, surface: &Surface, n: f64, kappa: f64) -> f64 {
+        let terms = SpectralTerms::new(&single(n, kappa), surface.varnish.as_ref());
+        let mut out = [0.0];
+        terms.accumulate(pair, &surface.roughness, surface.model, 1.0, &mut out);
+        out[0]
+    }
+
+    fn surface(roughness: Roughness, n_v: Option<f64>, model: Model) -> Surface {
+        Surface {
+            roughness,
+            varnish: n_v.map(|n_v| Varnish {
+                index: VarnishIndex::Constant(n_v),
+            }),
+            model,
+        }
+    }
+
+    #[test]
+    fn hand_computed_bare_physical_value() {
+        // ψ = 30°, θ = 50°, φ = 0: α = 10°, ψ′ = 40°.
+        let (m, n, k) = (0.3f64, 2.29, 3.37);
+        let (psi, theta, alpha, psi_p) = (30f64, 50f64, 10f64, 40f64);
+        let (psi, theta, alpha, psi_p) = (
+            psi.to_radians(),
+            theta.to_radians(),
+            alpha.to_radians(),
+            psi_p.to_radians(),
+        );
+        let d = (-(alpha.tan() / m).powi(2)).exp() / (PI * m * m * alpha.cos().powi(4));
+        let g = 1f64
+            .min(2.0 * alpha.cos() * theta.cos() / psi_p.cos())
+            .min(2.0 * alpha.cos() * psi.cos() / psi_p.cos());
+        let f = fresnel(psi_p.cos(), FresnelIndex::new(n, k));
+        let expected = d * g * f / (4.0 * psi.cos() * theta.cos());
+        let pair = Pair::in_plane_deg(30.0, 50.0, 0.0);
+        let got = eval(&pair, &surface(Roughness::isotropic(m), None, Model::Physical), n, k);
+        assert!((got - expected).abs() < 1e-13 * expected, "{got} vs {expected}");
+    }
+
+    #[test]
+    fn paper_equals_physical_for_bare_isotropic_metal() {
+        for &(psi, theta, phi) in &[(17.0, 20.0, 0.0), (44.0, 40.0, 10.0), (63.0, 89.0, 179.0)] {
+            let pair = Pair::in_plane_deg(psi, theta, phi);
+            let r = Roughness::isotropic(0.2);
+            let p = eval(&pair, &surface(r, None, Model::Paper), 2.29, 3.37);
+            let q = eval(&pair, &surface(r, None, Model::Physical), 2.29, 3.37);
+            assert!((p - q).abs() <= 1e-14 * q, "{p} vs {q}");
+        }
+    }
+
+    #[test]
+    fn unit_varnish_is_bare_metal() {
+        let pair = Pair::in_plane_deg(35.0, 30.0, 5.0);
+        let r = Roughness::anisotropic(0.1, 0.3, 15.0);
+        for model in [Model::Paper, Model::Physical] {
+            let bare = eval(&pair, &surface(r, None, model), 2.29, 3.37);
+            let unit = eval(&pair, &surface(r, Some(1.0), model), 2.29, 3.37);
+            assert_eq!(bare, unit);
+            // And the varnished formula itself tends to bare as n_v → 1.
+            let near = eval(&pair, &surface(r, Some(1.0 + 1e-9), model), 2.29, 3.37);
+            assert!((near - bare).abs() < 1e-7 * bare, "{model:?}: {near} vs {bare}");
+        }
+    }
+
+    #[test]
+    fn hand_computed_varnished_physical_value() {
+        let (psi, theta, n_v, m, n, k) = (40f64, 25f64, 1.5f64, 0.25f64, 2.29, 3.37);
+        let psi_v = (psi.to_radians().sin() / n_v).asin();
+        let theta_v = (theta.to_radians().sin() / n_v).asin();
+        let alpha_v = (theta_v - psi_v) / 2.0;
+        let psi_pv = (theta_v + psi_v) / 2.0;
+        let d = (-(alpha_v.tan() / m).powi(2)).exp() / (PI * m * m * alpha_v.cos().powi(4));
+        let g = 1f64
+            .min(2.0 * alpha_v.cos() * theta_v.cos() / psi_pv.cos())
+            .min(2.0 * alpha_v.cos() * psi_v.cos() / psi_pv.cos());
+        let r_s = crate::model::fresnel::dielectric_reflectance(psi.to_radians().cos(), n_v);
+        let r_i = fresnel(theta_v.cos(), FresnelIndex::new(1.0 / n_v, 0.0));
+        let f = fresnel(psi_pv.cos(), FresnelIndex::new(n / n_v, k / n_v));
+        let expected =
+            (1.0 - r_s) * (1.0 - r_i) * d * g * f / (4.0 * psi_v.cos() * theta_v.cos() * n_v * n_v);
+        let pair = Pair::in_plane_deg(psi, theta, 0.0);
+        let got = eval(&pair, &surface(Roughness::isotropic(m), Some(n_v), Model::Physical), n, k);
+        assert!((got - expected).abs() < 1e-12 * expected, "{got} vs {expected}");
+
+        // Paper: the same ingredients over the air cosines, with D_p = π D_n.
+        let expected_paper = (1.0 - r_s) * (1.0 - r_i) * PI * d * g * f
+            / (psi.to_radians().cos() * theta.to_radians().cos())
+            / (4.0 * PI);
+        let got = eval(&pair, &surface(Roughness::isotropic(m), Some(n_v), Model::Paper), n, k);
+        assert!((got - expected_paper).abs() < 1e-12 * expected_paper);
+    }
+
+    #[test]
+    fn reciprocity_for_every_variant() {
+        let l = Direction::from_polar_deg(37.0, 180.0 + 12.0);
+        let e = Direction::from_polar_deg(52.0, 20.0);
+        for model in [Model::Paper, Model::Physical] {
+            for n_v in [None, Some(1.5)] {
+                for r in [Roughness::isotropic(0.3), Roughness::anisotropic(0.1, 0.4, 30.0)] {
+                    let s = surface(r, n_v, model);
+                    let a = eval(&Pair::from_directions(l, e), &s, 0.2, 3.0);
+                    let b = eval(&Pair::from_directions(e, l), &s, 0.2, 3.0);
+                    assert!(a > 0.0);
+                    assert!((a - b).abs() < 1e-14 * a, "{model:?} {n_v:?}: {a} vs {b}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn finite_at_exactly_ninety_degrees() {
+        for model in [Model::Paper, Model::Physical] {
+            for n_v in [None, Some(1.5)] {
+                let s = surface(Roughness::isotropic(0.5), n_v, model);
+                for &(psi, theta) in &[(90.0, 30.0), (30.0, 90.0), (90.0, 90.0)] {
+                    for phi in [0.0, 90.0, 180.0] {
+                        let v = eval(&Pair::in_plane_deg(psi, theta, phi), &s, 2.29, 3.37);
+                        assert!(v.is_finite() && v >= 0.0, "{model:?} {n_v:?} {psi} {theta} {phi}: {v}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn physical_albedo_is_at_most_one_and_near_fresnel_for_smooth_metal() {
+        // Directional albedo ∫ f cos θ dω at normal incidence, m = 0.05.
+        let (n, k) = (0.2, 3.0);
+        let s = surface(Roughness::isotropic(0.05), None, Model::Physical);
+        let (n_t, n_p) = (4000, 64);
+        let mut albedo = 0.0;
+        for i in 0..n_t {
+            // The lobe is within ~20° of the normal; integrate θ ∈ [0, 30°].
+            let theta = (i as f64 + 0.5) / n_t as f64 * 30.0;
+            for j in 0..n_p {
+                let phi = (j as f64 + 0.5) / n_p as f64 * 360.0 - 180.0;
+                let v = eval(&Pair::in_plane_deg(0.0, theta, phi), &s, n, k);
+                let t = theta.to_radians();
+                albedo += v * t.cos() * t.sin();
+            }
+        }
+        albedo *= (30f64.to_radians() / n_t as f64) * (2.0 * PI / n_p as f64);
+        let f0 = ((n - 1.0) * (n - 1.0) + k * k) / ((n + 1.0) * (n + 1.0) + k * k);
+        assert!(albedo <= 1.0);
+        assert!((albedo - f0).abs() < 0.01 * f0, "albedo {albedo} vs F(0) {f0}");
+    }
+}

@@ -1,0 +1,307 @@
+//! The angular frame of MODEL.md §"Frame and angles", the half vector and the
+//! geometric attenuation G of Eq. (18).
+//!
+//! Everything here is wavelength-independent: it is computed once per geometry
+//! and shared by every wavelength of a request.
+//!
+//! The numerically delicate quantities follow MODEL.md §"Numerics": cosines of
+//! angles near 90° come from the complement, the unnormalised half vector
+//! h = L + E carries its x component in a cancellation-free form near the
+//! mirror direction, cos ψ′ = |h|/2, and tan²α = (h_x² + h_y²)/h_z².
+
+/// A unit direction above (or on) the surface, with its normal component kept
+/// separately so that it stays exact at grazing angles.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Direction {
+    /// Tangential x component.
+    pub x: f64,
+    /// Tangential y component.
+    pub y: f64,
+    /// Normal component z = cos of the polar angle, in [0, 1].
+    pub cos: f64,
+}
+
+impl Direction {
+    /// Direction of polar angle `theta_deg` ∈ [0°, 90°] and azimuth `phi_deg`,
+    /// E = (sin θ cos φ, sin θ sin φ, cos θ).
+    pub fn from_polar_deg(theta_deg: f64, phi_deg: f64) -> Self {
+        let (sin_theta, cos_theta) = sin_cos_polar_deg(theta_deg);
+        let (sin_phi, cos_phi) = sin_cos_azimuth_deg(phi_deg);
+        Direction {
+            x: sin_theta * cos_phi,
+            y: sin_theta * sin_phi,
+            cos: cos_theta,
+        }
+    }
+
+    /// Builds a direction from a (not necessarily normalised) vector with z ≥ 0.
+    pub fn from_vector(v: [f64; 3]) -> Self {
+        let norm = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        Direction {
+            x: v[0] / norm,
+            y: v[1] / norm,
+            cos: (v[2] / norm).clamp(0.0, 1.0),
+        }
+    }
+
+    /// sin² of the polar angle, x² + y².
+    pub fn sin2(&self) -> f64 {
+        self.x * self.x + self.y * self.y
+    }
+
+    /// Refracts the direction into a clear layer of index `n_v` ≥ 1 by Snell's
+    /// law, Eq. (20)/(21): the tangential components shrink by 1/n_v and
+    /// cos χ_v = sqrt((n_v − 1)(n_v + 1) + cos²χ)/n_v, which is exact for
+    /// n_v = 1 and free of cancellation at grazing incidence.
+    pub fn refracted(&self, n_v: f64) -> Self {
+        Direction {
+            x: self.x / n_v,
+            y: self.y / n_v,
+            cos: (((n_v - 1.0) * (n_v + 1.0) + self.cos * self.cos).sqrt() / n_v).min(1.0),
+        }
+    }
+}
+
+/// sin and cos of a polar angle in degrees, the cosine from the complement
+/// (90° − θ is exact in floating point), so cos 90° = 0 exactly and cos θ keeps
+/// full relative precision near grazing.
+pub fn sin_cos_polar_deg(theta_deg: f64) -> (f64, f64) {
+    let sin = theta_deg.to_radians().sin();
+    let cos = (90.0 - theta_deg).to_radians().sin();
+    (sin, cos)
+}
+
+/// sin and cos of an azimuth in degrees, exact at multiples of 90°.
+pub fn sin_cos_azimuth_deg(phi_deg: f64) -> (f64, f64) {
+    let r = phi_deg.rem_euclid(360.0);
+    if r == 0.0 {
+        (0.0, 1.0)
+    } else if r == 90.0 {
+        (1.0, 0.0)
+    } else if r == 180.0 {
+        (0.0, -1.0)
+    } else if r == 270.0 {
+        (-1.0, 0.0)
+    } else {
+        r.to_radians().sin_cos()
+    }
+}
+
+/// A pair of directions, light L and view E, reduced to what the microfacet
+/// model needs: the unnormalised half vector h = L + E and the two cosines.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pair {
+    /// h = L + E, not normalised.
+    pub h: [f64; 3],
+    /// cos ψ = L·N.
+    pub cos_light: f64,
+    /// cos θ = E·N.
+    pub cos_view: f64,
+}
+
+impl Pair {
+    /// The frame of MODEL.md: light L = (−sin ψ, 0, cos ψ), view
+    /// E = (sin θ cos φ, sin θ sin φ, cos θ), all angles in degrees.
+    ///
+    /// h_x = sin θ cos φ − sin ψ cancels near the mirror direction, so it is
+    /// evaluated as −2 sin θ sin²(φ/2) + 2 cos((θ + ψ)/2) sin((θ − ψ)/2).
+    pub fn in_plane_deg(psi_deg: f64, theta_deg: f64, phi_deg: f64) -> Self {
+        let cos_psi = sin_cos_polar_deg(psi_deg).1;
+        let (sin_theta, cos_theta) = sin_cos_polar_deg(theta_deg);
+        let (sin_phi, _) = sin_cos_azimuth_deg(phi_deg);
+        let half_phi = (phi_deg.rem_euclid(360.0) / 2.0).to_radians().sin();
+        // cos((θ + ψ)/2) = sin(((90° − θ) + (90° − ψ))/2): both differences are
+        // exact near grazing, where θ + ψ → 180° would lose the small remainder.
+        let cos_half_sum = (((90.0 - theta_deg) + (90.0 - psi_deg)) / 2.0).to_radians().sin();
+        let sin_half_diff = ((theta_deg - psi_deg) / 2.0).to_radians().sin();
+        let h_x = -2.0 * sin_theta * half_phi * half_phi + 2.0 * cos_half_sum * sin_half_diff;
+        Pair {
+            h: [h_x, sin_theta * sin_phi, cos_psi + cos_theta],
+            cos_light: cos_psi,
+            cos_view: cos_theta,
+        }
+    }
+
+    /// A pair from arbitrary unit directions (used by the point source and for
+    /// reciprocity checks).
+    pub fn from_directions(light: Direction, view: Direction) -> Self {
+        Pair {
+            h: [light.x + view.x, light.y + view.y, light.cos + view.cos],
+            cos_light: light.cos,
+            cos_view: view.cos,
+        }
+    }
+
+    /// The same pair seen inside a clear varnish of index `n_v` (Eq. 20, 21):
+    /// both directions refracted, φ unchanged. Because both tangential parts
+    /// scale by 1/n_v, so does the tangential part of h, which keeps the
+    /// cancellation-free h_x of [`Pair::in_plane_deg`].
+    pub fn refracted(&self, n_v: f64) -> Self {
+        let cos_light = refract_cos(self.cos_light, n_v);
+        let cos_view = refract_cos(self.cos_view, n_v);
+        Pair {
+            h: [self.h[0] / n_v, self.h[1] / n_v, cos_light + cos_view],
+            cos_light,
+            cos_view,
+        }
+    }
+
+    /// The wavelength-independent microfacet quantities of this pair, or
+    /// `None` when the BRDF vanishes identically (|L + E| = 0 or cos α ≤ 0).
+    pub fn half_vector(&self) -> Option<HalfVector> {
+        let [h_x, h_y, h_z] = self.h;
+        let tangential2 = h_x * h_x + h_y * h_y;
+        let norm2 = tangential2 + h_z * h_z;
+        if norm2 == 0.0 || h_z <= 0.0 {
+            return None;
+        }
+        Some(HalfVector {
+            h_x,
+            h_y,
+            h_z,
+            tan2_alpha: tangential2 / (h_z * h_z),
+            cos_psi_prime: (0.5 * norm2.sqrt()).min(1.0),
+            norm2,
+        })
+    }
+}
+
+/// cos χ_v of a direction of cosine `cos` refracted into index `n_v` ≥ 1.
+fn refract_cos(cos: f64, n_v: f64) -> f64 {
+    (((n_v - 1.0) * (n_v + 1.0) + cos * cos).sqrt() / n_v).min(1.0)
+}
+
+/// The half vector H and the angles MODEL.md defines on it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HalfVector {
+    /// Unnormalised components of h = L + E.
+    pub h_x: f64,
+    /// See `h_x`.
+    pub h_y: f64,
+    /// See `h_x`; > 0.
+    pub h_z: f64,
+    /// |h|².
+    pub norm2: f64,
+    /// tan²α = (h_x² + h_y²)/h_z², α the angle between H and N.
+    pub tan2_alpha: f64,
+    /// cos ψ′ = |L + E|/2 = L·H, the incidence angle on the facet.
+    pub cos_psi_prime: f64,
+}
+
+impl HalfVector {
+    /// cos α = H·N.
+    pub fn cos_alpha(&self) -> f64 {
+        self.h_z / self.norm2.sqrt()
+    }
+
+    /// Geometric attenuation in the ratio form G/(cos ψ cos θ) of MODEL.md
+    /// §"Ingredients" (Eq. 18):
+    /// min(1/(cos ψ cos θ), 2 cos α/(cos ψ′ cos ψ), 2 cos α/(cos ψ′ cos θ)),
+    /// with 2 cos α/cos ψ′ = 4 h_z/|h|². Finite whenever at least one of the
+    /// cosines is positive (guaranteed when `half_vector` is `Some`); at
+    /// exactly 90° it is the limit.
+    pub fn g_over_cosines(&self, cos_light: f64, cos_view: f64) -> f64 {
+        let k = 4.0 * self.h_z / self.norm2;
+        (1.0 / (cos_light * cos_view))
+            .min(k / cos_light)
+            .min(k / cos_view)
+    }
+
+    /// G itself (Eq. 18), min(1, 2 cos α cos θ/cos ψ′, 2 cos α cos ψ/cos ψ′).
+    pub fn g(&self, cos_light: f64, cos_view: f64) -> f64 {
+        let k = 4.0 * self.h_z / self.norm2;
+        1.0f64.min(k * cos_view).min(k * cos_light)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn naive_h(psi: f64, theta: f64, phi: f64) -> [f64; 3] {
+        let (psi, theta, phi) = (psi.to_radians(), theta.to_radians(), phi.to_radians());
+        [
+            theta.sin() * phi.cos() - psi.sin(),
+            theta.sin() * phi.sin(),
+            psi.cos() + theta.cos(),
+        ]
+    }
+
+    #[test]
+    fn half_vector_matches_naive_form_away_from_cancellation() {
+        for &(psi, theta, phi) in &[
+            (17.0, 20.0, 0.0),
+            (45.0, 10.0, 33.0),
+            (60.0, 80.0, 180.0),
+            (5.0, 89.0, -120.0),
+        ] {
+            let pair = Pair::in_plane_deg(psi, theta, phi);
+            let naive = naive_h(psi, theta, phi);
+            for i in 0..3 {
+                assert!((pair.h[i] - naive[i]).abs() < 1e-14, "{psi} {theta} {phi} {i}");
+            }
+        }
+    }
+
+    #[test]
+    fn mirror_direction_has_half_vector_on_the_normal() {
+        for psi in [0.0, 17.0, 44.0, 63.0, 89.999999] {
+            let hv = Pair::in_plane_deg(psi, psi, 0.0).half_vector().unwrap();
+            assert_eq!(hv.h_x, 0.0);
+            assert_eq!(hv.tan2_alpha, 0.0);
+            let expected = psi.to_radians().cos();
+            assert!((hv.cos_psi_prime - expected).abs() < 1e-15 * expected.max(1e-300) + 1e-16);
+        }
+    }
+
+    #[test]
+    fn cos_of_ninety_degrees_is_exactly_zero() {
+        assert_eq!(sin_cos_polar_deg(90.0), (1.0, 0.0));
+        // Within 1e-6° of grazing, cos θ = sin(90° − θ) with an exact
+        // complement keeps full relative precision; cos(θ·π/180) does not.
+        let theta = 90.0 - 1e-6;
+        let delta = (90.0 - theta) * std::f64::consts::PI / 180.0;
+        let (_, c) = sin_cos_polar_deg(theta);
+        assert!((c - delta).abs() <= 2e-16 * delta);
+        assert!((theta.to_radians().cos() - delta).abs() > 1e-12 * delta);
+    }
+
+    #[test]
+    fn grazing_mirror_pair_has_no_half_vector() {
+        // L = (−1, 0, 0), E = (1, 0, 0): |L + E| = 0.
+        assert!(Pair::in_plane_deg(90.0, 90.0, 0.0).half_vector().is_none());
+    }
+
+    #[test]
+    fn g_ratio_equals_g_over_cosines_and_stays_finite_at_grazing() {
+        let pair = Pair::in_plane_deg(30.0, 70.0, 40.0);
+        let hv = pair.half_vector().unwrap();
+        let direct = hv.g(pair.cos_light, pair.cos_view) / (pair.cos_light * pair.cos_view);
+        assert!((hv.g_over_cosines(pair.cos_light, pair.cos_view) - direct).abs() < 1e-14 * direct);
+        // G from the definition with the angles themselves.
+        let cos_alpha = hv.cos_alpha();
+        let g_def = 1.0f64
+            .min(2.0 * cos_alpha * pair.cos_view / hv.cos_psi_prime)
+            .min(2.0 * cos_alpha * pair.cos_light / hv.cos_psi_prime);
+        assert!((hv.g(pair.cos_light, pair.cos_view) - g_def).abs() < 1e-15);
+
+        let grazing = Pair::in_plane_deg(30.0, 90.0, 0.0);
+        let hv = grazing.half_vector().unwrap();
+        let ratio = hv.g_over_cosines(grazing.cos_light, grazing.cos_view);
+        assert!(ratio.is_finite() && ratio > 0.0);
+        // The limit θ → 90°: 2 cos α/(cos ψ′ cos ψ).
+        let limit = 2.0 * hv.cos_alpha() / (hv.cos_psi_prime * grazing.cos_light);
+        assert!((ratio - limit).abs() < 1e-14 * limit);
+    }
+
+    #[test]
+    fn refraction_obeys_snell_and_is_identity_for_unit_index() {
+        let d = Direction::from_polar_deg(60.0, 30.0);
+        let r = d.refracted(1.5);
+        assert!((r.sin2().sqrt() * 1.5 - 60f64.to_radians().sin()).abs() < 1e-15);
+        assert!((r.sin2() + r.cos * r.cos - 1.0).abs() < 1e-15);
+        assert_eq!(d.refracted(1.0), d);
+        let pair = Pair::in_plane_deg(40.0, 70.0, 10.0);
+        assert_eq!(pair.refracted(1.0), pair);
+    }
+}

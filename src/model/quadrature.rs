@@ -1,0 +1,288 @@
+//! Globally adaptive Gauss–Kronrod (G7, K15) quadrature of vector-valued
+//! integrands (one component per wavelength), used by the light sources of
+//! MODEL.md §"Light that is not collimated".
+//!
+//! The interval with the largest error estimate is bisected until every
+//! component's summed error estimate |K15 − G7| is below `rel_tol` times the
+//! magnitude of that component's integral, or the evaluation budget is spent.
+//! Nested calls give 2-D integrals.
+//!
+//! Reference: R. Piessens et al., *QUADPACK* (1983), routine QAG; nodes and
+//! weights from there (15-point Kronrod extension of the 7-point Gauss rule).
+
+/// Kronrod nodes on [0, 1] (the rule is symmetric); odd indices 1, 3, 5 and
+/// the centre (index 7) are the Gauss nodes.
+const XGK: [f64; 8] = [
+    0.991_455_371_120_812_639_206_854_697_526_329,
+    0.949_107_912_342_758_524_526_189_684_047_851,
+    0.864_864_423_359_769_072_789_712_788_640_926,
+    0.741_531_185_599_394_439_863_864_773_280_788,
+    0.586_087_235_467_691_130_294_144_845_693_013,
+    0.405_845_151_377_397_166_906_606_412_076_961,
+    0.207_784_955_007_898_467_600_689_403_773_245,
+    0.000_000_000_000_000_000_000_000_000_000_000,
+];
+/// Kronrod weights, paired with `XGK`.
+const WGK: [f64; 8] = [
+    0.022_935_322_010_529_224_963_732_008_058_970,
+    0.063_092_092_629_978_553_290_700_663_189_204,
+    0.104_790_010_322_250_183_839_876_322_541_518,
+    0.140_653_259_715_525_918_745_189_590_510_238,
+    0.169_004_726_639_267_902_826_583_426_598_550,
+    0.190_350_578_064_785_409_913_256_402_421_014,
+    0.204_432_940_075_298_892_414_161_999_234_649,
+    0.209_482_141_084_727_828_012_999_174_891_714,
+];
+/// Gauss weights for the nodes XGK[1], XGK[3], XGK[5], XGK[7].
+const WG: [f64; 4] = [
+    0.129_484_966_168_869_693_270_611_432_679_082,
+    0.279_705_391_489_276_667_901_467_771_423_780,
+    0.381_830_050_505_118_944_950_369_775_488_975,
+    0.417_959_183_673_469_387_755_102_040_816_327,
+];
+
+/// Integrand evaluations per K15 panel.
+pub const POINTS_PER_PANEL: usize = 15;
+
+/// Outcome of one adaptive integration.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct QuadratureReport {
+    /// Integrand evaluations used (for nested integrals: innermost ones).
+    pub evaluations: usize,
+    /// Largest relative error estimate over the components.
+    pub estimated_rel_error: f64,
+    /// False when the budget ran out before the tolerance was met.
+    pub converged: bool,
+}
+
+impl QuadratureReport {
+    /// Combines the reports of an outer integral's nodes.
+    pub fn merge(&mut self, other: &QuadratureReport) {
+        self.evaluations += other.evaluations;
+        self.estimated_rel_error = self.estimated_rel_error.max(other.estimated_rel_error);
+        self.converged &= other.converged;
+    }
+}
+
+struct Panel {
+    a: f64,
+    b: f64,
+    integral: Vec<f64>,
+    error: Vec<f64>,
+}
+
+/// Integrates the vector function `f` over [a, b], starting from
+/// `initial_panels` equal panels (choose them no wider than the narrowest
+/// feature of the integrand, so that the first pass cannot step over it).
+///
+/// `f(x, out)` must *add* its value at x into `out` (len = `dim`) and report
+/// the work it did (1 for a plain evaluation, the inner report for a nested
+/// integral). The integral is written into `result`.
+pub fn integrate<F>(
+    mut f: F,
+    a: f64,
+    b: f64,
+    initial_panels: usize,
+    rel_tol: f64,
+    max_panels: usize,
+    result: &mut [f64],
+) -> QuadratureReport
+where
+    F: FnMut(f64, &mut [f64]) -> QuadratureReport,
+{
+    let dim = result.len();
+    let mut report = QuadratureReport {
+        converged: true,
+        ..Default::default()
+    };
+    let mut scratch = vec![0.0; dim];
+    let mut panels: Vec<Panel> = Vec::new();
+    let initial_panels = initial_panels.clamp(1, max_panels.max(1));
+    let width = (b - a) / initial_panels as f64;
+    for i in 0..initial_panels {
+        let pa = a + width * i as f64;
+        let pb = if i + 1 == initial_panels { b } else { pa + width };
+        panels.push(kronrod_panel(&mut f, pa, pb, &mut scratch, &mut report));
+    }
+    loop {
+        // Totals and, per component, whether the tolerance is met.
+        let mut total = vec![0.0; dim];
+        let mut total_err = vec![0.0; dim];
+        for p in &panels {
+            for c in 0..dim {
+                total[c] += p.integral[c];
+                total_err[c] += p.error[c];
+            }
+        }
+        let mut worst_rel = 0.0f64;
+        for c in 0..dim {
+            let rel = if total_err[c] == 0.0 {
+                0.0
+            } else {
+                total_err[c] / total[c].abs()
+            };
+            worst_rel = worst_rel.max(rel);
+        }
+        if worst_rel <= rel_tol || panels.len() >= max_panels {
+            result.copy_from_slice(&total);
+            report.estimated_rel_error = if worst_rel.is_finite() {
+                worst_rel
+            } else {
+                1.0
+            };
+            report.converged &= worst_rel <= rel_tol;
+            return report;
+        }
+        // Bisect the panel that contributes most relative error.
+        let (worst, _) = panels
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let e = (0..dim)
+                    .map(|c| p.error[c] / total[c].abs().max(f64::MIN_POSITIVE))
+                    .fold(0.0, f64::max);
+                (i, e)
+            })
+            .fold((0, -1.0), |acc, x| if x.1 > acc.1 { x } else { acc });
+        let p = panels.swap_remove(worst);
+        let mid = 0.5 * (p.a + p.b);
+        if !(mid > p.a && mid < p.b) {
+            // Cannot bisect further in floating point: accept the panel.
+            panels.push(Panel {
+                error: vec![0.0; dim],
+                ..p
+            });
+            continue;
+        }
+        panels.push(kronrod_panel(&mut f, p.a, mid, &mut scratch, &mut report));
+        panels.push(kronrod_panel(&mut f, mid, p.b, &mut scratch, &mut report));
+    }
+}
+
+fn kronrod_panel<F>(
+    f: &mut F,
+    a: f64,
+    b: f64,
+    scratch: &mut [f64],
+    report: &mut QuadratureReport,
+) -> Panel
+where
+    F: FnMut(f64, &mut [f64]) -> QuadratureReport,
+{
+    let dim = scratch.len();
+    let centre = 0.5 * (a + b);
+    let half = 0.5 * (b - a);
+    let mut kronrod = vec![0.0; dim];
+    let mut gauss = vec![0.0; dim];
+    let mut eval = |x: f64, scratch: &mut [f64], report: &mut QuadratureReport| {
+        scratch.iter_mut().for_each(|s| *s = 0.0);
+        let inner = f(x, scratch);
+        report.evaluations += inner.evaluations;
+        report.estimated_rel_error = report.estimated_rel_error.max(inner.estimated_rel_error);
+        report.converged &= inner.converged;
+    };
+    for (j, (&x, &wk)) in XGK.iter().zip(&WGK).enumerate() {
+        let gauss_weight = if j % 2 == 1 { Some(WG[j / 2]) } else { None };
+        let nodes: &[f64] = if x == 0.0 { &[0.0] } else { &[-1.0, 1.0] };
+        for &sign in nodes {
+            eval(centre + sign * half * x, scratch, report);
+            for c in 0..dim {
+                kronrod[c] += wk * scratch[c];
+                if let Some(wg) = gauss_weight {
+                    gauss[c] += wg * scratch[c];
+                }
+            }
+        }
+    }
+    let error = (0..dim)
+        .map(|c| (half * (kronrod[c] - gauss[c])).abs())
+        .collect();
+    kronrod.iter_mut().for_each(|k| *k *= half);
+    Panel {
+        a,
+        b,
+        integral: kronrod,
+        error,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plain(f: impl Fn(f64) -> Vec<f64>) -> impl FnMut(f64, &mut [f64]) -> QuadratureReport {
+        move |x, out| {
+            for (o, v) in out.iter_mut().zip(f(x)) {
+                *o += v;
+            }
+            QuadratureReport {
+                evaluations: 1,
+                converged: true,
+                ..Default::default()
+            }
+        }
+    }
+
+    #[test]
+    fn weights_integrate_constants_exactly() {
+        let k: f64 = 2.0 * WGK[..7].iter().sum::<f64>() + WGK[7];
+        let g: f64 = 2.0 * WG[..3].iter().sum::<f64>() + WG[3];
+        assert!((k - 2.0).abs() < 1e-15 && (g - 2.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn integrates_polynomials_and_a_narrow_peak() {
+        let mut out = [0.0; 2];
+        let rep = integrate(plain(|x| vec![x.powi(5), x.cos()]), 0.0, 2.0, 1, 1e-12, 100, &mut out);
+        assert!((out[0] - 64.0 / 6.0).abs() < 1e-12);
+        assert!((out[1] - 2f64.sin()).abs() < 1e-12);
+        assert_eq!(rep.evaluations, 15);
+        assert!(rep.converged);
+
+        // A Gaussian of width 1e-3 at 0.3 in [0, 1]: ∫ = w √π.
+        let w = 1e-3;
+        let mut out = [0.0];
+        let rep = integrate(
+            plain(move |x| vec![(-((x - 0.3) / w).powi(2)).exp()]),
+            0.0,
+            1.0,
+            500,
+            1e-10,
+            10_000,
+            &mut out,
+        );
+        let exact = w * std::f64::consts::PI.sqrt();
+        assert!((out[0] - exact).abs() < 1e-9 * exact, "{} vs {exact}", out[0]);
+        assert!(rep.converged);
+    }
+
+    #[test]
+    fn nested_integral_of_a_product() {
+        // ∫₀¹ ∫₀² x y² dy dx = 1/2 · 8/3.
+        let mut out = [0.0];
+        let rep = integrate(
+            |x, outer: &mut [f64]| {
+                let mut inner = [0.0];
+                let rep = integrate(plain(move |y| vec![x * y * y]), 0.0, 2.0, 1, 1e-12, 50, &mut inner);
+                outer[0] += inner[0];
+                rep
+            },
+            0.0,
+            1.0,
+            1,
+            1e-12,
+            50,
+            &mut out,
+        );
+        assert!((out[0] - 4.0 / 3.0).abs() < 1e-13);
+        assert_eq!(rep.evaluations, 15 * 15);
+    }
+
+    #[test]
+    fn reports_non_convergence_when_the_budget_runs_out() {
+        let mut out = [0.0];
+        let rep = integrate(plain(|x| vec![x.abs().sqrt().sin() / (x + 1e-9)]), 0.0, 1.0, 1, 1e-14, 3, &mut out);
+        assert!(!rep.converged);
+        assert!(rep.estimated_rel_error > 1e-14);
+    }
+}
