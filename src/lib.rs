@@ -18,4 +18,8 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod api;
+pub mod cli;
+pub mod engine;
 pub mod model;
+pub mod spectral;

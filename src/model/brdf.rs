@@ -165,7 +165,11 @@ impl SpectralTerms {
     /// Prepares the per-wavelength terms of `index` under `varnish`.
     pub fn new(index: &IndexSamples, varnish: Option<&Varnish>) -> Self {
         let n_v: Vec<f64> = match varnish {
-            Some(v) => index.wavelengths_nm.iter().map(|&l| v.index_at(l)).collect(),
+            Some(v) => index
+                .wavelengths_nm
+                .iter()
+                .map(|&l| v.index_at(l))
+                .collect(),
             None => vec![1.0; index.wavelengths_nm.len()],
         };
         let fresnel_index = (0..n_v.len())
@@ -293,8 +297,16 @@ mod tests {
         let f = fresnel(psi_p.cos(), FresnelIndex::new(n, k));
         let expected = d * g * f / (4.0 * psi.cos() * theta.cos());
         let pair = Pair::in_plane_deg(30.0, 50.0, 0.0);
-        let got = eval(&pair, &surface(Roughness::isotropic(m), None, Model::Physical), n, k);
-        assert!((got - expected).abs() < 1e-13 * expected, "{got} vs {expected}");
+        let got = eval(
+            &pair,
+            &surface(Roughness::isotropic(m), None, Model::Physical),
+            n,
+            k,
+        );
+        assert!(
+            (got - expected).abs() < 1e-13 * expected,
+            "{got} vs {expected}"
+        );
     }
 
     #[test]
@@ -318,7 +330,10 @@ mod tests {
             assert_eq!(bare, unit);
             // And the varnished formula itself tends to bare as n_v → 1.
             let near = eval(&pair, &surface(r, Some(1.0 + 1e-9), model), 2.29, 3.37);
-            assert!((near - bare).abs() < 1e-7 * bare, "{model:?}: {near} vs {bare}");
+            assert!(
+                (near - bare).abs() < 1e-7 * bare,
+                "{model:?}: {near} vs {bare}"
+            );
         }
     }
 
@@ -339,14 +354,27 @@ mod tests {
         let expected =
             (1.0 - r_s) * (1.0 - r_i) * d * g * f / (4.0 * psi_v.cos() * theta_v.cos() * n_v * n_v);
         let pair = Pair::in_plane_deg(psi, theta, 0.0);
-        let got = eval(&pair, &surface(Roughness::isotropic(m), Some(n_v), Model::Physical), n, k);
-        assert!((got - expected).abs() < 1e-12 * expected, "{got} vs {expected}");
+        let got = eval(
+            &pair,
+            &surface(Roughness::isotropic(m), Some(n_v), Model::Physical),
+            n,
+            k,
+        );
+        assert!(
+            (got - expected).abs() < 1e-12 * expected,
+            "{got} vs {expected}"
+        );
 
         // Paper: the same ingredients over the air cosines, with D_p = π D_n.
         let expected_paper = (1.0 - r_s) * (1.0 - r_i) * PI * d * g * f
             / (psi.to_radians().cos() * theta.to_radians().cos())
             / (4.0 * PI);
-        let got = eval(&pair, &surface(Roughness::isotropic(m), Some(n_v), Model::Paper), n, k);
+        let got = eval(
+            &pair,
+            &surface(Roughness::isotropic(m), Some(n_v), Model::Paper),
+            n,
+            k,
+        );
         assert!((got - expected_paper).abs() < 1e-12 * expected_paper);
     }
 
@@ -356,7 +384,10 @@ mod tests {
         let e = Direction::from_polar_deg(52.0, 20.0);
         for model in [Model::Paper, Model::Physical] {
             for n_v in [None, Some(1.5)] {
-                for r in [Roughness::isotropic(0.3), Roughness::anisotropic(0.1, 0.4, 30.0)] {
+                for r in [
+                    Roughness::isotropic(0.3),
+                    Roughness::anisotropic(0.1, 0.4, 30.0),
+                ] {
                     let s = surface(r, n_v, model);
                     let a = eval(&Pair::from_directions(l, e), &s, 0.2, 3.0);
                     let b = eval(&Pair::from_directions(e, l), &s, 0.2, 3.0);
@@ -375,7 +406,10 @@ mod tests {
                 for &(psi, theta) in &[(90.0, 30.0), (30.0, 90.0), (90.0, 90.0)] {
                     for phi in [0.0, 90.0, 180.0] {
                         let v = eval(&Pair::in_plane_deg(psi, theta, phi), &s, 2.29, 3.37);
-                        assert!(v.is_finite() && v >= 0.0, "{model:?} {n_v:?} {psi} {theta} {phi}: {v}");
+                        assert!(
+                            v.is_finite() && v >= 0.0,
+                            "{model:?} {n_v:?} {psi} {theta} {phi}: {v}"
+                        );
                     }
                 }
             }
@@ -402,6 +436,9 @@ mod tests {
         albedo *= (30f64.to_radians() / n_t as f64) * (2.0 * PI / n_p as f64);
         let f0 = ((n - 1.0) * (n - 1.0) + k * k) / ((n + 1.0) * (n + 1.0) + k * k);
         assert!(albedo <= 1.0);
-        assert!((albedo - f0).abs() < 0.01 * f0, "albedo {albedo} vs F(0) {f0}");
+        assert!(
+            (albedo - f0).abs() < 0.01 * f0,
+            "albedo {albedo} vs F(0) {f0}"
+        );
     }
 }

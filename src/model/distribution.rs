@@ -45,8 +45,7 @@ impl Roughness {
     /// Brushed roughness (Eq. 19): `m_par` along strokes at azimuth
     /// `stroke_azimuth_deg`, `m_perp` across them.
     pub fn anisotropic(m_par: f64, m_perp: f64, stroke_azimuth_deg: f64) -> Self {
-        let (sin_sigma, cos_sigma) =
-            super::geometry::sin_cos_azimuth_deg(stroke_azimuth_deg);
+        let (sin_sigma, cos_sigma) = super::geometry::sin_cos_azimuth_deg(stroke_azimuth_deg);
         Roughness {
             m_par,
             m_perp,
@@ -93,7 +92,10 @@ impl Roughness {
             let h_perp = -hv.h_x * self.sin_sigma + hv.h_y * self.cos_sigma;
             (h_par * h_par / tangential2, h_perp * h_perp / tangential2)
         } else {
-            (self.cos_sigma * self.cos_sigma, self.sin_sigma * self.sin_sigma)
+            (
+                self.cos_sigma * self.cos_sigma,
+                self.sin_sigma * self.sin_sigma,
+            )
         };
         cos2_beta / (self.m_par * self.m_par) + sin2_beta / (self.m_perp * self.m_perp)
     }
@@ -153,7 +155,10 @@ mod tests {
         let m: f64 = 0.3;
         let expected = (-(alpha.tan() / m).powi(2)).exp() / (m * m * alpha.cos().powi(4));
         let got = d_paper_eq8(&h, &Roughness::isotropic(m));
-        assert!((got - expected).abs() < 1e-14 * expected, "{got} vs {expected}");
+        assert!(
+            (got - expected).abs() < 1e-14 * expected,
+            "{got} vs {expected}"
+        );
     }
 
     #[test]
@@ -178,7 +183,10 @@ mod tests {
         // Build an "anisotropic" value with equal slopes but a stroke angle,
         // and one with slightly different slopes to force the general path.
         let aniso = Roughness::anisotropic(0.2, 0.2, 37.0);
-        assert_eq!(d_beckmann_normalised(&h, &iso), d_beckmann_normalised(&h, &aniso));
+        assert_eq!(
+            d_beckmann_normalised(&h, &iso),
+            d_beckmann_normalised(&h, &aniso)
+        );
         let near = Roughness::anisotropic(0.2, 0.2 * (1.0 + 1e-12), 37.0);
         let a = d_beckmann_normalised(&h, &near);
         let b = d_beckmann_normalised(&h, &iso);

@@ -163,10 +163,19 @@ mod tests {
 
     #[test]
     fn normal_incidence_is_the_textbook_value() {
-        for &(n, k) in &[(2.29, 3.37), (0.2, 3.0), (1.5, 0.0), (1.0, 0.5), (0.05, 8.0)] {
+        for &(n, k) in &[
+            (2.29, 3.37),
+            (0.2, 3.0),
+            (1.5, 0.0),
+            (1.0, 0.5),
+            (0.05, 8.0),
+        ] {
             let expected = ((n - 1.0) * (n - 1.0) + k * k) / ((n + 1.0) * (n + 1.0) + k * k);
             let f = fresnel(1.0, FresnelIndex::new(n, k));
-            assert!((f - expected).abs() < 1e-15, "n={n} k={k}: {f} vs {expected}");
+            assert!(
+                (f - expected).abs() < 1e-15,
+                "n={n} k={k}: {f} vs {expected}"
+            );
         }
     }
 

@@ -112,7 +112,9 @@ impl Pair {
         let half_phi = (phi_deg.rem_euclid(360.0) / 2.0).to_radians().sin();
         // cos((θ + ψ)/2) = sin(((90° − θ) + (90° − ψ))/2): both differences are
         // exact near grazing, where θ + ψ → 180° would lose the small remainder.
-        let cos_half_sum = (((90.0 - theta_deg) + (90.0 - psi_deg)) / 2.0).to_radians().sin();
+        let cos_half_sum = (((90.0 - theta_deg) + (90.0 - psi_deg)) / 2.0)
+            .to_radians()
+            .sin();
         let sin_half_diff = ((theta_deg - psi_deg) / 2.0).to_radians().sin();
         let h_x = -2.0 * sin_theta * half_phi * half_phi + 2.0 * cos_half_sum * sin_half_diff;
         Pair {
@@ -238,7 +240,10 @@ mod tests {
             let pair = Pair::in_plane_deg(psi, theta, phi);
             let naive = naive_h(psi, theta, phi);
             for i in 0..3 {
-                assert!((pair.h[i] - naive[i]).abs() < 1e-14, "{psi} {theta} {phi} {i}");
+                assert!(
+                    (pair.h[i] - naive[i]).abs() < 1e-14,
+                    "{psi} {theta} {phi} {i}"
+                );
             }
         }
     }

@@ -45,8 +45,9 @@ impl Weighting {
             Weighting::Uniform => psi2_deg - psi1_deg,
             Weighting::Cauchy => {
                 // ∫ cos²ψ dψ = ψ/2 + sin 2ψ/4, converted to degrees.
-                let antiderivative =
-                    |p: f64| p / 2.0 + (2.0 * p.to_radians()).sin() / 4.0 * 180.0 / std::f64::consts::PI;
+                let antiderivative = |p: f64| {
+                    p / 2.0 + (2.0 * p.to_radians()).sin() / 4.0 * 180.0 / std::f64::consts::PI
+                };
                 antiderivative(psi2_deg) - antiderivative(psi1_deg)
             }
         }
@@ -191,10 +192,16 @@ pub fn evaluate(
             if phi1 != phi2 {
                 probes.extend([(psi_c, phi1), (psi_c, phi2), (psi1, phi1), (psi2, phi2)]);
             }
-            if let Some(report) = try_skip(spread, &surface.roughness, rel_tol, terms.len(), out, |p, o| {
-                ray(probes[p].0, probes[p].1, 1.0, o)
-            }, probes.len(), |o| collimated(o))
-            {
+            if let Some(report) = try_skip(
+                spread,
+                &surface.roughness,
+                rel_tol,
+                terms.len(),
+                out,
+                |p, o| ray(probes[p].0, probes[p].1, 1.0, o),
+                probes.len(),
+                |o| collimated(o),
+            ) {
                 return report;
             }
             let w = lobe_width_deg(&surface.roughness);
@@ -244,7 +251,11 @@ pub fn evaluate(
                     out,
                 )
             };
-            let norm = if phi1 == phi2 { norm } else { norm * (phi2 - phi1) };
+            let norm = if phi1 == phi2 {
+                norm
+            } else {
+                norm * (phi2 - phi1)
+            };
             out.iter_mut().for_each(|v| *v /= norm);
             LightReport::Integrated(report)
         }
@@ -382,7 +393,11 @@ fn extended_ray(
         ExtendedMethod::Exact => {
             // Rotate the frame by −Φ: the ray becomes the canonical light at
             // incidence ψ, the view moves to φ − Φ, the strokes to σ − Φ.
-            let pair = Pair::in_plane_deg(psi_deg, geometry.observation_deg, geometry.azimuth_deg - big_phi_deg);
+            let pair = Pair::in_plane_deg(
+                psi_deg,
+                geometry.observation_deg,
+                geometry.azimuth_deg - big_phi_deg,
+            );
             let roughness = surface.roughness.rotated_by(-big_phi_deg);
             terms.accumulate(&pair, &roughness, surface.model, weight, out);
         }
@@ -454,7 +469,12 @@ pub fn max_evaluations(light: &Light, limits: &QuadratureLimits) -> usize {
 
 /// Typical evaluations per geometry: the initial panels of the first pass,
 /// which is what a request usually costs.
-pub fn typical_evaluations(light: &Light, geometry: &Geometry, roughness: &Roughness, limits: &QuadratureLimits) -> usize {
+pub fn typical_evaluations(
+    light: &Light,
+    geometry: &Geometry,
+    roughness: &Roughness,
+    limits: &QuadratureLimits,
+) -> usize {
     let w = lobe_width_deg(roughness);
     match *light {
         Light::Collimated => 1,
@@ -477,8 +497,11 @@ pub fn typical_evaluations(light: &Light, geometry: &Geometry, roughness: &Rough
             distance,
             sample_radius,
         } => {
-            let p = panels_for(2.0 * sample_radius, w.to_radians() * distance, limits.max_panels_2d)
-                * POINTS_PER_PANEL;
+            let p = panels_for(
+                2.0 * sample_radius,
+                w.to_radians() * distance,
+                limits.max_panels_2d,
+            ) * POINTS_PER_PANEL;
             p * p
         }
     }
@@ -516,7 +539,15 @@ mod tests {
     fn run(light: &Light, g: Geometry, surface: &Surface, tol: f64) -> (f64, LightReport) {
         let terms = iron_650();
         let mut out = [0.0];
-        let rep = evaluate(light, &g, surface, &terms, tol, &QuadratureLimits::default(), &mut out);
+        let rep = evaluate(
+            light,
+            &g,
+            surface,
+            &terms,
+            tol,
+            &QuadratureLimits::default(),
+            &mut out,
+        );
         (out[0], rep)
     }
 
@@ -564,12 +595,20 @@ mod tests {
             for i in 0..n {
                 let psi = 14.2 + 5.6 * (i as f64 + 0.5) / n as f64;
                 let w = psi.to_radians().cos().powi(2);
-                let (b, _) = run(&Light::Collimated, g(17.0, theta + 17.0 - psi, 0.0), &s, 1e-4);
+                let (b, _) = run(
+                    &Light::Collimated,
+                    g(17.0, theta + 17.0 - psi, 0.0),
+                    &s,
+                    1e-4,
+                );
                 num += w * b;
                 den += w;
             }
             let expected = num / den;
-            assert!((got - expected).abs() < 1e-6 * expected, "θ={theta}: {got} vs {expected}");
+            assert!(
+                (got - expected).abs() < 1e-6 * expected,
+                "θ={theta}: {got} vs {expected}"
+            );
             assert!(matches!(rep, LightReport::Integrated(r) if r.converged));
         }
     }
@@ -675,6 +714,9 @@ mod tests {
         }
         let expected = num / den;
         // The midpoint rule on a cut disc is only good to ~1e-3.
-        assert!((got - expected).abs() < 3e-3 * expected, "{got} vs {expected}");
+        assert!(
+            (got - expected).abs() < 3e-3 * expected,
+            "{got} vs {expected}"
+        );
     }
 }

@@ -101,7 +101,11 @@ where
     let width = (b - a) / initial_panels as f64;
     for i in 0..initial_panels {
         let pa = a + width * i as f64;
-        let pb = if i + 1 == initial_panels { b } else { pa + width };
+        let pb = if i + 1 == initial_panels {
+            b
+        } else {
+            pa + width
+        };
         panels.push(kronrod_panel(&mut f, pa, pb, &mut scratch, &mut report));
     }
     loop {
@@ -233,7 +237,15 @@ mod tests {
     #[test]
     fn integrates_polynomials_and_a_narrow_peak() {
         let mut out = [0.0; 2];
-        let rep = integrate(plain(|x| vec![x.powi(5), x.cos()]), 0.0, 2.0, 1, 1e-12, 100, &mut out);
+        let rep = integrate(
+            plain(|x| vec![x.powi(5), x.cos()]),
+            0.0,
+            2.0,
+            1,
+            1e-12,
+            100,
+            &mut out,
+        );
         assert!((out[0] - 64.0 / 6.0).abs() < 1e-12);
         assert!((out[1] - 2f64.sin()).abs() < 1e-12);
         assert_eq!(rep.evaluations, 15);
@@ -252,7 +264,11 @@ mod tests {
             &mut out,
         );
         let exact = w * std::f64::consts::PI.sqrt();
-        assert!((out[0] - exact).abs() < 1e-9 * exact, "{} vs {exact}", out[0]);
+        assert!(
+            (out[0] - exact).abs() < 1e-9 * exact,
+            "{} vs {exact}",
+            out[0]
+        );
         assert!(rep.converged);
     }
 
@@ -263,7 +279,15 @@ mod tests {
         let rep = integrate(
             |x, outer: &mut [f64]| {
                 let mut inner = [0.0];
-                let rep = integrate(plain(move |y| vec![x * y * y]), 0.0, 2.0, 1, 1e-12, 50, &mut inner);
+                let rep = integrate(
+                    plain(move |y| vec![x * y * y]),
+                    0.0,
+                    2.0,
+                    1,
+                    1e-12,
+                    50,
+                    &mut inner,
+                );
                 outer[0] += inner[0];
                 rep
             },
@@ -281,7 +305,15 @@ mod tests {
     #[test]
     fn reports_non_convergence_when_the_budget_runs_out() {
         let mut out = [0.0];
-        let rep = integrate(plain(|x| vec![x.abs().sqrt().sin() / (x + 1e-9)]), 0.0, 1.0, 1, 1e-14, 3, &mut out);
+        let rep = integrate(
+            plain(|x| vec![x.abs().sqrt().sin() / (x + 1e-9)]),
+            0.0,
+            1.0,
+            1,
+            1e-14,
+            3,
+            &mut out,
+        );
         assert!(!rep.converged);
         assert!(rep.estimated_rel_error > 1e-14);
     }

@@ -1,0 +1,131 @@
+//! The one error type of the HTTP shell and its JSON body (API.md §"Errors"):
+//! `{"error": {"code", "message", "field"}}`.
+
+use axum::http::StatusCode;
+use axum::response::{IntoResponse, Response};
+use serde::Serialize;
+
+use crate::spectral::DataError;
+
+/// A client-facing error with a stable machine code.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ApiError {
+    /// HTTP status.
+    pub status: StatusCode,
+    /// Machine code, e.g. `invalid_parameter`.
+    pub code: &'static str,
+    /// What is wrong and how to fix it.
+    pub message: String,
+    /// JSON path of the field at fault, if one.
+    pub field: Option<String>,
+}
+
+impl ApiError {
+    /// 422 `invalid_parameter` for `field`.
+    pub fn invalid(field: impl Into<String>, message: impl Into<String>) -> Self {
+        ApiError {
+            status: StatusCode::UNPROCESSABLE_ENTITY,
+            code: "invalid_parameter",
+            message: message.into(),
+            field: Some(field.into()),
+        }
+    }
+
+    /// 400 `invalid_json`: the body is not JSON.
+    pub fn invalid_json(message: impl Into<String>) -> Self {
+        ApiError {
+            status: StatusCode::BAD_REQUEST,
+            code: "invalid_json",
+            message: message.into(),
+            field: None,
+        }
+    }
+
+    /// 413 `request_too_large`.
+    pub fn too_large(message: impl Into<String>) -> Self {
+        ApiError {
+            status: StatusCode::PAYLOAD_TOO_LARGE,
+            code: "request_too_large",
+            message: message.into(),
+            field: None,
+        }
+    }
+
+    /// 404 `not_found`.
+    pub fn not_found(message: impl Into<String>) -> Self {
+        ApiError {
+            status: StatusCode::NOT_FOUND,
+            code: "not_found",
+            message: message.into(),
+            field: None,
+        }
+    }
+
+    /// 503 `timeout`: the request's computation exceeded the time limit.
+    pub fn timeout(seconds: f64) -> Self {
+        ApiError {
+            status: StatusCode::SERVICE_UNAVAILABLE,
+            code: "timeout",
+            message: format!(
+                "the computation exceeded the {seconds} s request time limit; ask for fewer geometries, wavelengths or a looser tolerance"
+            ),
+            field: None,
+        }
+    }
+
+    /// 500 `internal`: never expected; the detail goes to the log only.
+    pub fn internal() -> Self {
+        ApiError {
+            status: StatusCode::INTERNAL_SERVER_ERROR,
+            code: "internal",
+            message: "internal error; it has been logged".into(),
+            field: None,
+        }
+    }
+
+    /// Maps a data error met while sampling a table to 422.
+    pub fn from_data(err: DataError, field: &str) -> Self {
+        match err {
+            DataError::WavelengthOutOfRange { .. } => ApiError {
+                status: StatusCode::UNPROCESSABLE_ENTITY,
+                code: "wavelength_out_of_range",
+                message: err.to_string(),
+                field: Some(field.to_string()),
+            },
+            other => ApiError::invalid(field, other.to_string()),
+        }
+    }
+
+    /// The JSON body.
+    pub fn body(&self) -> serde_json::Value {
+        #[derive(Serialize)]
+        struct Inner<'a> {
+            code: &'a str,
+            message: &'a str,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            field: Option<&'a str>,
+        }
+        serde_json::json!({ "error": Inner {
+            code: self.code,
+            message: &self.message,
+            field: self.field.as_deref(),
+        }})
+    }
+}
+
+impl std::fmt::Display for ApiError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match &self.field {
+            Some(field) => write!(f, "{} ({}): {}", self.code, field, self.message),
+            None => write!(f, "{}: {}", self.code, self.message),
+        }
+    }
+}
+
+impl std::error::Error for ApiError {}
+
+impl IntoResponse for ApiError {
+    fn into_response(self) -> Response {
+        (self.status, axum::Json(self.body())).into_response()
+    }
+}

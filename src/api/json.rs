@@ -1,0 +1,223 @@
+//! A small reader over `serde_json::Value` that tracks the JSON path of every
+//! field, so each validation message names the field at fault and what is
+//! allowed (API.md §"Errors").
+
+use serde_json::{Map, Value};
+
+use super::error::ApiError;
+
+/// Parses a request body: syntax errors are 400 `invalid_json`, a body that
+/// is not an object is 422.
+pub fn parse_body(bytes: &[u8]) -> Result<Map<String, Value>, ApiError> {
+    let value: Value = serde_json::from_slice(bytes)
+        .map_err(|e| ApiError::invalid_json(format!("the body is not valid JSON: {e}")))?;
+    match value {
+        Value::Object(map) => Ok(map),
+        other => Err(ApiError::invalid(
+            "",
+            format!("the body must be a JSON object, not {}", kind(&other)),
+        )),
+    }
+}
+
+/// The JSON type name of a value, for messages.
+pub fn kind(v: &Value) -> &'static str {
+    match v {
+        Value::Null => "null",
+        Value::Bool(_) => "a boolean",
+        Value::Number(_) => "a number",
+        Value::String(_) => "a string",
+        Value::Array(_) => "an array",
+        Value::Object(_) => "an object",
+    }
+}
+
+/// Joins a parent path and a key: `light` + `type` → `light.type`.
+pub fn join(parent: &str, key: &str) -> String {
+    if parent.is_empty() {
+        key.to_string()
+    } else {
+        format!("{parent}.{key}")
+    }
+}
+
+/// An object being read, with its path.
+pub struct Obj<'a> {
+    map: &'a Map<String, Value>,
+    path: String,
+}
+
+impl<'a> Obj<'a> {
+    /// Wraps the top-level body.
+    pub fn root(map: &'a Map<String, Value>) -> Self {
+        Obj {
+            map,
+            path: String::new(),
+        }
+    }
+
+    /// Reads `value` at `path` as an object.
+    pub fn new(value: &'a Value, path: &str) -> Result<Self, ApiError> {
+        match value {
+            Value::Object(map) => Ok(Obj {
+                map,
+                path: path.to_string(),
+            }),
+            other => Err(ApiError::invalid(
+                path,
+                format!("{} must be an object, not {}", display(path), kind(other)),
+            )),
+        }
+    }
+
+    /// Path of this object.
+    pub fn path(&self) -> &str {
+        &self.path
+    }
+
+    /// Path of a member.
+    pub fn field(&self, key: &str) -> String {
+        join(&self.path, key)
+    }
+
+    /// True when `key` is present and not null.
+    pub fn has(&self, key: &str) -> bool {
+        self.get(key).is_some()
+    }
+
+    /// A member, treating null as absent.
+    pub fn get(&self, key: &str) -> Option<&'a Value> {
+        self.map.get(key).filter(|v| !v.is_null())
+    }
+
+    /// Refuses members not in `allowed`, naming the allowed ones.
+    pub fn only(&self, allowed: &[&str]) -> Result<(), ApiError> {
+        for key in self.map.keys() {
+            if !allowed.contains(&key.as_str()) {
+                return Err(ApiError::invalid(
+                    self.field(key),
+                    format!(
+                        "unknown field '{key}' in {}; allowed: {}",
+                        display(&self.path),
+                        allowed.join(", ")
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// A required member.
+    pub fn required(&self, key: &str, what: &str) -> Result<&'a Value, ApiError> {
+        self.get(key).ok_or_else(|| {
+            ApiError::invalid(
+                self.field(key),
+                format!("{} is required: {what}", self.field(key)),
+            )
+        })
+    }
+
+    /// A required number.
+    pub fn number(&self, key: &str, what: &str) -> Result<f64, ApiError> {
+        number(self.required(key, what)?, &self.field(key), what)
+    }
+
+    /// An optional number.
+    pub fn opt_number(&self, key: &str, what: &str) -> Result<Option<f64>, ApiError> {
+        self.get(key)
+            .map(|v| number(v, &self.field(key), what))
+            .transpose()
+    }
+
+    /// An optional member that must be one of `allowed` strings.
+    pub fn opt_choice(
+        &self,
+        key: &str,
+        allowed: &[&'static str],
+    ) -> Result<Option<&'static str>, ApiError> {
+        let Some(v) = self.get(key) else {
+            return Ok(None);
+        };
+        choice(v, &self.field(key), allowed).map(Some)
+    }
+
+    /// A member object.
+    pub fn object(&self, key: &str, what: &str) -> Result<Obj<'a>, ApiError> {
+        Obj::new(self.required(key, what)?, &self.field(key))
+    }
+}
+
+/// The path as shown in a message.
+fn display(path: &str) -> String {
+    if path.is_empty() {
+        "the body".to_string()
+    } else {
+        format!("'{path}'")
+    }
+}
+
+/// A value that must be a number; `what` says what is allowed.
+pub fn number(v: &Value, path: &str, what: &str) -> Result<f64, ApiError> {
+    v.as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
+        ApiError::invalid(
+            path,
+            format!("{path} must be a number ({what}), not {}", kind(v)),
+        )
+    })
+}
+
+/// A value that must be one of `allowed`.
+pub fn choice(v: &Value, path: &str, allowed: &[&'static str]) -> Result<&'static str, ApiError> {
+    let quoted = || {
+        allowed
+            .iter()
+            .map(|a| format!("\"{a}\""))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    match v.as_str() {
+        Some(s) => allowed.iter().copied().find(|a| *a == s).ok_or_else(|| {
+            ApiError::invalid(
+                path,
+                format!("{path}: unknown value \"{s}\"; allowed: {}", quoted()),
+            )
+        }),
+        None => Err(ApiError::invalid(
+            path,
+            format!(
+                "{path} must be a string, one of {}; not {}",
+                quoted(),
+                kind(v)
+            ),
+        )),
+    }
+}
+
+/// A number that must lie in [lo, hi].
+pub fn in_range(x: f64, lo: f64, hi: f64, path: &str, what: &str) -> Result<f64, ApiError> {
+    if x >= lo && x <= hi {
+        Ok(x)
+    } else {
+        Err(ApiError::invalid(
+            path,
+            format!("{path} = {x} is out of range: {what}"),
+        ))
+    }
+}
+
+/// An array of numbers.
+pub fn numbers(v: &Value, path: &str, what: &str) -> Result<Vec<f64>, ApiError> {
+    let arr = v.as_array().ok_or_else(|| {
+        ApiError::invalid(
+            path,
+            format!(
+                "{path} must be an array of numbers ({what}), not {}",
+                kind(v)
+            ),
+        )
+    })?;
+    arr.iter()
+        .enumerate()
+        .map(|(i, x)| number(x, &format!("{path}[{i}]"), what))
+        .collect()
+}

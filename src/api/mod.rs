@@ -1,0 +1,204 @@
+//! The HTTP shell (API.md): routes, shared state, limits, logging. Handlers
+//! only read the body, validate it into core types ([`request`]), run the
+//! engine on a blocking thread, and serialise the result.
+//!
+//! Routes: `GET /healthz`, `GET /v1/metals`, `GET /v1/metals/{id}`,
+//! `POST /v1/brdf`, `GET /openapi.yaml`.
+
+pub mod error;
+pub mod json;
+pub mod request;
+pub mod response;
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use axum::body::{to_bytes, Body, Bytes};
+use axum::extract::{MatchedPath, Path, Request, State};
+use axum::http::{header, StatusCode};
+use axum::middleware::{self, Next};
+use axum::response::{IntoResponse, Response};
+use axum::routing::{get, post};
+use axum::{Json, Router};
+use tokio::sync::Semaphore;
+
+use crate::spectral::Database;
+pub use error::ApiError;
+pub use request::Limits;
+
+/// The OpenAPI document, served at `/openapi.yaml`.
+pub const OPENAPI_YAML: &str = include_str!("../../openapi/glint.yaml");
+
+/// Shared, cheap-to-clone state: the metal database and the limits.
+#[derive(Clone)]
+pub struct AppState {
+    /// Metals (embedded plus `--data`).
+    pub db: Arc<Database>,
+    /// Request limits.
+    pub limits: Limits,
+    /// Bounds the number of computations running at once, so that heavy
+    /// requests queue instead of oversubscribing the CPU pool.
+    compute_slots: Arc<Semaphore>,
+}
+
+impl AppState {
+    /// State over `db` with `limits`.
+    pub fn new(db: Database, limits: Limits) -> Self {
+        let slots = std::thread::available_parallelism().map_or(2, |n| n.get()) * 2;
+        AppState {
+            db: Arc::new(db),
+            limits,
+            compute_slots: Arc::new(Semaphore::new(slots)),
+        }
+    }
+}
+
+/// The application router.
+pub fn app(state: AppState) -> Router {
+    Router::new()
+        .route("/healthz", get(healthz))
+        .route("/openapi.yaml", get(openapi))
+        .route("/v1/metals", get(list_metals))
+        .route("/v1/metals/{id}", get(get_metal))
+        .route("/v1/brdf", post(brdf))
+        .fallback(not_found)
+        .method_not_allowed_fallback(method_not_allowed)
+        .layer(middleware::from_fn(log_request))
+        .with_state(state)
+}
+
+/// Serves `app` on `listener` until `shutdown` resolves.
+pub async fn serve(
+    listener: tokio::net::TcpListener,
+    state: AppState,
+    shutdown: impl std::future::Future<Output = ()> + Send + 'static,
+) -> std::io::Result<()> {
+    axum::serve(listener, app(state))
+        .with_graceful_shutdown(shutdown)
+        .await
+}
+
+/// One structured log line per request: method, route, status, latency.
+async fn log_request(request: Request, next: Next) -> Response {
+    let started = Instant::now();
+    let method = request.method().clone();
+    let route = request.extensions().get::<MatchedPath>().map_or_else(
+        || request.uri().path().to_string(),
+        |p| p.as_str().to_string(),
+    );
+    let response = next.run(request).await;
+    let status = response.status().as_u16();
+    let latency_ms = started.elapsed().as_secs_f64() * 1e3;
+    if response.status().is_server_error() {
+        tracing::error!(%method, route, status, latency_ms, "request");
+    } else {
+        tracing::info!(%method, route, status, latency_ms, "request");
+    }
+    response
+}
+
+async fn healthz() -> Json<serde_json::Value> {
+    Json(serde_json::json!({"status": "ok"}))
+}
+
+async fn openapi() -> Response {
+    ([(header::CONTENT_TYPE, "application/yaml")], OPENAPI_YAML).into_response()
+}
+
+async fn not_found(request: Request) -> ApiError {
+    ApiError::not_found(format!(
+        "no route for {} {}; see /openapi.yaml for the routes",
+        request.method(),
+        request.uri().path()
+    ))
+}
+
+async fn method_not_allowed(request: Request) -> ApiError {
+    ApiError {
+        status: StatusCode::METHOD_NOT_ALLOWED,
+        code: "method_not_allowed",
+        message: format!(
+            "{} is not allowed on {}",
+            request.method(),
+            request.uri().path()
+        ),
+        field: None,
+    }
+}
+
+async fn list_metals(State(state): State<AppState>) -> Json<serde_json::Value> {
+    let metals: Vec<_> = state
+        .db
+        .iter()
+        .map(|t| response::metal_summary(t))
+        .collect();
+    Json(serde_json::json!({ "metals": metals }))
+}
+
+async fn get_metal(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Json<serde_json::Value>, ApiError> {
+    let table = state.db.get(&id).ok_or_else(|| ApiError {
+        status: StatusCode::NOT_FOUND,
+        code: "unknown_metal",
+        message: format!(
+            "unknown metal '{id}'; known ids: {}",
+            state.db.ids().collect::<Vec<_>>().join(", ")
+        ),
+        field: None,
+    })?;
+    Ok(Json(response::metal_detail(table)))
+}
+
+/// Reads the whole body, refusing more than `limit` bytes with 413.
+async fn read_body(body: Body, limit: usize) -> Result<Bytes, ApiError> {
+    to_bytes(body, limit).await.map_err(|_| {
+        ApiError::too_large(format!(
+            "the request body exceeds the limit of {limit} bytes"
+        ))
+    })
+}
+
+/// Runs `work` on a blocking thread under a compute slot and the request
+/// time limit; the work sees a cancel flag that is raised on timeout.
+async fn compute<T: Send + 'static>(
+    state: &AppState,
+    work: impl FnOnce(&AtomicBool) -> Result<T, ApiError> + Send + 'static,
+) -> Result<T, ApiError> {
+    let timeout = Duration::from_secs_f64(state.limits.timeout_s);
+    let cancel = Arc::new(AtomicBool::new(false));
+    let flag = cancel.clone();
+    let run = async {
+        let _permit = state
+            .compute_slots
+            .acquire()
+            .await
+            .map_err(|_| ApiError::internal())?;
+        tokio::task::spawn_blocking(move || work(&flag))
+            .await
+            .map_err(|e| {
+                tracing::error!(cause = %e, "computation panicked");
+                ApiError::internal()
+            })?
+    };
+    match tokio::time::timeout(timeout, run).await {
+        Ok(result) => result,
+        Err(_) => {
+            cancel.store(true, Ordering::Relaxed);
+            Err(ApiError::timeout(state.limits.timeout_s))
+        }
+    }
+}
+
+async fn brdf(State(state): State<AppState>, body: Body) -> Result<Response, ApiError> {
+    let bytes = read_body(body, state.limits.max_body_bytes).await?;
+    let db = state.db.clone();
+    let limits = state.limits;
+    let json = compute(&state, move |cancel| {
+        response::brdf_json(&bytes, &db, &limits, cancel)
+    })
+    .await?;
+    Ok(([(header::CONTENT_TYPE, "application/json")], json).into_response())
+}

@@ -1,0 +1,801 @@
+//! Request bodies → validated core types. Every field is checked here, with
+//! a message that names the field and what is allowed (API.md §"Scene",
+//! §"POST /v1/brdf"); nothing invalid reaches the model.
+
+use std::sync::Arc;
+
+use serde_json::{Map, Value};
+
+use super::error::ApiError;
+use super::json::{choice, in_range, kind, number, numbers, Obj};
+use crate::engine::BrdfJob;
+use crate::model::light::typical_evaluations;
+use crate::model::{
+    ExtendedMethod, Geometry, IndexSamples, Light, Model, QuadratureLimits, Roughness,
+    SpectralTerms, Surface, Varnish, VarnishIndex, Weighting,
+};
+use crate::spectral::{arange, check_table, range_len, Database, MetalTable, Provenance};
+
+/// Limits that protect the server (all refused up front, before any work).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// Largest request body, bytes (413 beyond).
+    pub max_body_bytes: usize,
+    /// Most geometries in one request.
+    pub max_geometries: usize,
+    /// Most wavelengths in one request.
+    pub max_wavelengths: usize,
+    /// Most result values (geometries × wavelengths).
+    pub max_samples: usize,
+    /// Most work: geometries × wavelengths × typical quadrature points.
+    pub max_work: f64,
+    /// Quadrature budget per geometry.
+    pub quadrature: QuadratureLimits,
+    /// Wall-clock limit of one request, seconds.
+    pub timeout_s: f64,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            max_body_bytes: 4 << 20,
+            max_geometries: 1_000_000,
+            max_wavelengths: 4_001,
+            max_samples: 4_000_000,
+            max_work: 2e9,
+            quadrature: QuadratureLimits::default(),
+            timeout_s: 60.0,
+        }
+    }
+}
+
+/// Default relative tolerance of integrals.
+pub const DEFAULT_TOLERANCE: f64 = 1e-4;
+/// Allowed tolerances.
+pub const TOLERANCE_RANGE: [f64; 2] = [1e-10, 0.1];
+/// Allowed slope r.m.s. values m.
+pub const ROUGHNESS_RANGE: [f64; 2] = [1e-6, 100.0];
+/// Allowed varnish indices n_v.
+pub const VARNISH_RANGE: [f64; 2] = [1.0, 3.0];
+/// Allowed constant metal indices n and κ (upper bound).
+pub const MAX_INDEX: f64 = 1000.0;
+/// Allowed wavelengths, nm.
+pub const WAVELENGTH_RANGE: [f64; 2] = [1.0, 1e6];
+
+/// Where the metal's index comes from.
+#[derive(Debug, Clone)]
+pub enum Material {
+    /// A table of the database.
+    Metal(Arc<MetalTable>),
+    /// One n + iκ at every wavelength.
+    Constant {
+        /// n > 0.
+        n: f64,
+        /// κ ≥ 0.
+        kappa: f64,
+    },
+    /// A table sent in the request.
+    Custom(MetalTable),
+}
+
+impl Material {
+    /// The index sampled on `wavelengths_nm`; 422 `wavelength_out_of_range`
+    /// naming the table's range when a wavelength lies outside it.
+    pub fn sample(&self, wavelengths_nm: &[f64], field: &str) -> Result<IndexSamples, ApiError> {
+        match self {
+            Material::Metal(t) => t.sample(wavelengths_nm),
+            Material::Custom(t) => t.sample(wavelengths_nm),
+            Material::Constant { n, kappa } => Ok(IndexSamples {
+                wavelengths_nm: wavelengths_nm.to_vec(),
+                n: vec![*n; wavelengths_nm.len()],
+                kappa: vec![*kappa; wavelengths_nm.len()],
+            }),
+        }
+        .map_err(|e| ApiError::from_data(e, field))
+    }
+}
+
+/// Numerical precision asked for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Precision {
+    /// The f64 reference path.
+    Exact,
+}
+
+/// The scene shared by every endpoint (API.md §"Scene").
+#[derive(Debug, Clone)]
+pub struct Scene {
+    /// The metal.
+    pub material: Material,
+    /// Roughness, varnish, model.
+    pub surface: Surface,
+    /// The light.
+    pub light: Light,
+    /// Relative tolerance of integrals.
+    pub tolerance: f64,
+    /// Precision.
+    pub precision: Precision,
+}
+
+/// Keys of the scene object.
+pub const SCENE_KEYS: [&str; 7] = [
+    "material",
+    "roughness",
+    "varnish",
+    "light",
+    "model",
+    "tolerance",
+    "precision",
+];
+
+/// Parses the scene members of a request body.
+pub fn parse_scene(body: &Obj, db: &Database) -> Result<Scene, ApiError> {
+    let material = parse_material(&body.object("material", MATERIAL_FORMS)?, db)?;
+    let roughness = parse_roughness(&body.object("roughness", ROUGHNESS_FORMS)?)?;
+    let varnish = body
+        .get("varnish")
+        .map(|v| parse_varnish(v, "varnish"))
+        .transpose()?;
+    let light = match body.get("light") {
+        None => Light::Collimated,
+        Some(v) => parse_light(&Obj::new(v, "light")?)?,
+    };
+    let model = match body.opt_choice("model", &["physical", "paper"])? {
+        Some("paper") => Model::Paper,
+        _ => Model::Physical,
+    };
+    let tolerance =
+        match body.opt_number("tolerance", "a relative tolerance between 1e-10 and 0.1")? {
+            None => DEFAULT_TOLERANCE,
+            Some(t) => in_range(
+                t,
+                TOLERANCE_RANGE[0],
+                TOLERANCE_RANGE[1],
+                "tolerance",
+                "the relative tolerance must be between 1e-10 and 0.1 (default 1e-4)",
+            )?,
+        };
+    let precision = match body.opt_choice("precision", &["exact", "fast"])? {
+        Some("fast") => {
+            return Err(ApiError::invalid(
+                "precision",
+                "precision \"fast\" is not available yet (it arrives with the vectorised path); use \"exact\" (the default, f64)",
+            ))
+        }
+        _ => Precision::Exact,
+    };
+    Ok(Scene {
+        material,
+        surface: Surface {
+            roughness,
+            varnish,
+            model,
+        },
+        light,
+        tolerance,
+        precision,
+    })
+}
+
+const MATERIAL_FORMS: &str =
+    "one of {\"metal\": \"<id>\"}, {\"n\": <n>, \"k\": <k>} or {\"nk\": {\"wavelengths_nm\": [...], \"n\": [...], \"k\": [...]}}";
+
+fn parse_material(obj: &Obj, db: &Database) -> Result<Material, ApiError> {
+    obj.only(&["metal", "n", "k", "nk"])?;
+    let forms = [
+        obj.has("metal"),
+        obj.has("n") || obj.has("k"),
+        obj.has("nk"),
+    ];
+    if forms.iter().filter(|f| **f).count() != 1 {
+        return Err(ApiError::invalid(
+            obj.path(),
+            format!("material must be exactly {MATERIAL_FORMS}"),
+        ));
+    }
+    if let Some(v) = obj.get("metal") {
+        let id = v.as_str().ok_or_else(|| {
+            ApiError::invalid(
+                "material.metal",
+                format!("material.metal must be a string id, not {}", kind(v)),
+            )
+        })?;
+        return db.get(id).cloned().map(Material::Metal).ok_or_else(|| ApiError {
+            status: axum::http::StatusCode::UNPROCESSABLE_ENTITY,
+            code: "unknown_metal",
+            message: format!(
+                "unknown metal '{id}'; known ids: {} (GET /v1/metals lists them), or send your own table as {{\"nk\": ...}}",
+                db.ids().collect::<Vec<_>>().join(", ")
+            ),
+            field: Some("material.metal".into()),
+        });
+    }
+    if obj.has("n") || obj.has("k") {
+        let n = obj.number("n", "the real part n > 0")?;
+        let kappa = obj.number("k", "the extinction coefficient κ ≥ 0")?;
+        if !(n > 0.0 && n <= MAX_INDEX) {
+            return Err(ApiError::invalid(
+                "material.n",
+                format!("material.n = {n}: n must be > 0 and ≤ {MAX_INDEX}"),
+            ));
+        }
+        if !(kappa >= 0.0 && kappa <= MAX_INDEX) {
+            return Err(ApiError::invalid(
+                "material.k",
+                format!("material.k = {kappa}: κ must be ≥ 0 and ≤ {MAX_INDEX}"),
+            ));
+        }
+        return Ok(Material::Constant { n, kappa });
+    }
+    let nk = obj.object(
+        "nk",
+        "a table {\"wavelengths_nm\": [...], \"n\": [...], \"k\": [...]}",
+    )?;
+    nk.only(&["wavelengths_nm", "n", "k"])?;
+    let what = "a table column";
+    let w = numbers(
+        nk.required("wavelengths_nm", "ascending wavelengths in nm")?,
+        "material.nk.wavelengths_nm",
+        "wavelengths in nm",
+    )?;
+    let n = numbers(
+        nk.required("n", "n at each wavelength")?,
+        "material.nk.n",
+        what,
+    )?;
+    let k = numbers(
+        nk.required("k", "k at each wavelength")?,
+        "material.nk.k",
+        what,
+    )?;
+    check_table(&w, &n, &k).map_err(|fault| {
+        let field = match fault.row {
+            Some(r) if fault.message.starts_with("wavelength") => {
+                format!("material.nk.wavelengths_nm[{r}]")
+            }
+            Some(r) if fault.message.starts_with("n ") => format!("material.nk.n[{r}]"),
+            Some(r) => format!("material.nk.k[{r}]"),
+            None => "material.nk".into(),
+        };
+        ApiError::invalid(field, format!("material.nk: {}", fault.message))
+    })?;
+    if n.iter().chain(&k).any(|v| *v > MAX_INDEX) {
+        return Err(ApiError::invalid(
+            "material.nk",
+            format!("material.nk: n and k must be ≤ {MAX_INDEX}"),
+        ));
+    }
+    Ok(Material::Custom(MetalTable {
+        id: "custom".into(),
+        name: "Custom table from the request".into(),
+        provenance: Provenance {
+            dataset: "request".into(),
+            reference: String::new(),
+            licence: String::new(),
+            notes: String::new(),
+        },
+        wavelengths_nm: w,
+        n,
+        kappa: k,
+    }))
+}
+
+const ROUGHNESS_FORMS: &str = "{\"m\": <slope rms>} or {\"m_parallel\": ..., \"m_perpendicular\": ..., \"stroke_azimuth_deg\": ...}";
+
+fn slope(obj: &Obj, key: &str) -> Result<f64, ApiError> {
+    let what = "an r.m.s. facet slope between 1e-6 and 100";
+    let m = obj.number(key, what)?;
+    in_range(
+        m,
+        ROUGHNESS_RANGE[0],
+        ROUGHNESS_RANGE[1],
+        &obj.field(key),
+        "m must be > 0: between 1e-6 and 100 (typical 0.01–0.5)",
+    )
+}
+
+fn parse_roughness(obj: &Obj) -> Result<Roughness, ApiError> {
+    obj.only(&["m", "m_parallel", "m_perpendicular", "stroke_azimuth_deg"])?;
+    let aniso =
+        obj.has("m_parallel") || obj.has("m_perpendicular") || obj.has("stroke_azimuth_deg");
+    match (obj.has("m"), aniso) {
+        (true, false) => Ok(Roughness::isotropic(slope(obj, "m")?)),
+        (false, true) => {
+            let m_par = slope(obj, "m_parallel")?;
+            let m_perp = slope(obj, "m_perpendicular")?;
+            let sigma = obj
+                .opt_number(
+                    "stroke_azimuth_deg",
+                    "the stroke direction in degrees from +x towards +y",
+                )?
+                .unwrap_or(0.0);
+            let sigma = in_range(
+                sigma,
+                -360.0,
+                360.0,
+                "roughness.stroke_azimuth_deg",
+                "must be between -360 and 360 degrees",
+            )?;
+            Ok(Roughness::anisotropic(m_par, m_perp, sigma))
+        }
+        _ => Err(ApiError::invalid(
+            "roughness",
+            format!("roughness must be exactly one of {ROUGHNESS_FORMS}"),
+        )),
+    }
+}
+
+fn parse_varnish(v: &Value, path: &str) -> Result<Varnish, ApiError> {
+    let obj = Obj::new(v, path)?;
+    obj.only(&["index"])?;
+    let index = obj.required(
+        "index",
+        "a number n_v ≥ 1 or {\"cauchy\": {\"a\": ..., \"b_um2\": ...}}",
+    )?;
+    let field = "varnish.index";
+    let what = "1 ≤ n_v ≤ 3 (typical 1.5)";
+    let index =
+        match index {
+            Value::Number(_) => {
+                let n_v = number(index, field, what)?;
+                VarnishIndex::Constant(in_range(
+                    n_v,
+                    VARNISH_RANGE[0],
+                    VARNISH_RANGE[1],
+                    field,
+                    what,
+                )?)
+            }
+            Value::Object(_) => {
+                let o = Obj::new(index, field)?;
+                o.only(&["cauchy"])?;
+                let c = o.object("cauchy", "{\"a\": ..., \"b_um2\": ...}")?;
+                c.only(&["a", "b_um2"])?;
+                let a = c.number("a", "Cauchy's a, n_v(λ) = a + b/λ²")?;
+                let b = c.number("b_um2", "Cauchy's b in µm²")?;
+                in_range(
+                    a,
+                    VARNISH_RANGE[0],
+                    VARNISH_RANGE[1],
+                    "varnish.index.cauchy.a",
+                    "a must be between 1 and 3",
+                )?;
+                in_range(
+                    b,
+                    0.0,
+                    1.0,
+                    "varnish.index.cauchy.b_um2",
+                    "b must be between 0 and 1 µm² (typical 0.003–0.01)",
+                )?;
+                VarnishIndex::Cauchy { a, b_um2: b }
+            }
+            other => return Err(ApiError::invalid(
+                field,
+                format!(
+                    "varnish.index must be a number ({what}) or {{\"cauchy\": {{...}}}}, not {}",
+                    kind(other)
+                ),
+            )),
+        };
+    Ok(Varnish { index })
+}
+
+fn pair(v: &Value, path: &str, what: &str) -> Result<[f64; 2], ApiError> {
+    let xs = numbers(v, path, what)?;
+    match xs.as_slice() {
+        [a, b] if a <= b => Ok([*a, *b]),
+        [a, b] => Err(ApiError::invalid(
+            path,
+            format!("{path} = [{a}, {b}] must be ordered: [low, high]"),
+        )),
+        _ => Err(ApiError::invalid(
+            path,
+            format!("{path} must have exactly two numbers [low, high]"),
+        )),
+    }
+}
+
+fn parse_light(obj: &Obj) -> Result<Light, ApiError> {
+    let kind = obj.required("type", "one of \"collimated\", \"extended\", \"point\"")?;
+    match choice(kind, "light.type", &["collimated", "extended", "point"])? {
+        "collimated" => {
+            obj.only(&["type"])?;
+            Ok(Light::Collimated)
+        }
+        "extended" => {
+            obj.only(&[
+                "type",
+                "incidence_range_deg",
+                "azimuth_range_deg",
+                "weighting",
+                "method",
+            ])?;
+            let range = pair(
+                obj.required(
+                    "incidence_range_deg",
+                    "[ψ1, ψ2] in degrees, containing each geometry's incidence",
+                )?,
+                "light.incidence_range_deg",
+                "degrees",
+            )?;
+            for x in range {
+                in_range(
+                    x,
+                    0.0,
+                    90.0,
+                    "light.incidence_range_deg",
+                    "incidence angles lie in [0, 90] degrees",
+                )?;
+            }
+            let azimuth = match obj.get("azimuth_range_deg") {
+                None => [0.0, 0.0],
+                Some(v) => pair(v, "light.azimuth_range_deg", "degrees")?,
+            };
+            if !(azimuth[0] >= -180.0
+                && azimuth[0] <= 0.0
+                && azimuth[1] >= 0.0
+                && azimuth[1] <= 180.0)
+            {
+                return Err(ApiError::invalid(
+                    "light.azimuth_range_deg",
+                    "light.azimuth_range_deg = [Φ1, Φ2] must satisfy -180 ≤ Φ1 ≤ 0 ≤ Φ2 ≤ 180 (the central ray has Φ = 0)",
+                ));
+            }
+            let weighting = match obj.opt_choice("weighting", &["uniform", "cauchy"])? {
+                Some("cauchy") => Weighting::Cauchy,
+                _ => Weighting::Uniform,
+            };
+            let method = match obj.opt_choice("method", &["shift", "exact"])? {
+                Some("exact") => ExtendedMethod::Exact,
+                _ => ExtendedMethod::Shift,
+            };
+            Ok(Light::Extended {
+                incidence_range_deg: range,
+                azimuth_range_deg: azimuth,
+                weighting,
+                method,
+            })
+        }
+        _ => {
+            obj.only(&["type", "distance", "sample_radius"])?;
+            let d = obj.number(
+                "distance",
+                "the source's distance from the sample centre, > 0",
+            )?;
+            let r = obj.number(
+                "sample_radius",
+                "the disc sample's radius, ≥ 0 and < distance",
+            )?;
+            if !(d > 0.0 && d <= 1e12) {
+                return Err(ApiError::invalid(
+                    "light.distance",
+                    format!("light.distance = {d} must be > 0 (and ≤ 1e12)"),
+                ));
+            }
+            if !(r >= 0.0 && r < d) {
+                return Err(ApiError::invalid(
+                    "light.sample_radius",
+                    format!("light.sample_radius = {r} must be ≥ 0 and smaller than light.distance = {d}"),
+                ));
+            }
+            Ok(Light::Point {
+                distance: d,
+                sample_radius: r,
+            })
+        }
+    }
+}
+
+/// A number or a {start, stop, step} range, for angles and wavelengths.
+fn axis(v: &Value, path: &str, lo: f64, hi: f64, what: &str) -> Result<(f64, f64, f64), ApiError> {
+    match v {
+        Value::Number(_) => {
+            let x = in_range(number(v, path, what)?, lo, hi, path, what)?;
+            Ok((x, x, 1.0))
+        }
+        Value::Object(_) => {
+            let o = Obj::new(v, path)?;
+            o.only(&["start", "stop", "step"])?;
+            let start = in_range(o.number("start", what)?, lo, hi, &o.field("start"), what)?;
+            let stop = in_range(o.number("stop", what)?, lo, hi, &o.field("stop"), what)?;
+            let step = o.number("step", "a step > 0")?;
+            if start > stop {
+                return Err(ApiError::invalid(
+                    path,
+                    format!("{path}: start = {start} must not exceed stop = {stop}"),
+                ));
+            }
+            if !(step > 0.0) {
+                return Err(ApiError::invalid(
+                    o.field("step"),
+                    format!("{path}.step = {step} must be > 0"),
+                ));
+            }
+            Ok((start, stop, step))
+        }
+        other => Err(ApiError::invalid(
+            path,
+            format!(
+                "{path} must be a number or {{\"start\", \"stop\", \"step\"}}, not {}",
+                kind(other)
+            ),
+        )),
+    }
+}
+
+const INCIDENCE: &str = "incidence ψ in [0, 90] degrees";
+const OBSERVATION: &str = "observation θ in [0, 90] degrees";
+const AZIMUTH: &str = "azimuth φ in [-180, 180] degrees (0 = specular half-plane)";
+
+/// Parses `geometry`: a list of points or one scan (Cartesian product,
+/// incidence outermost, azimuth innermost). Refuses more than `max` before
+/// expanding anything.
+pub fn parse_geometry(v: &Value, max: usize) -> Result<Vec<Geometry>, ApiError> {
+    let path = "geometry";
+    let too_many = |count: usize| {
+        ApiError::too_large(format!(
+            "geometry has {count} points; at most {max} are allowed per request — split the scan"
+        ))
+    };
+    match v {
+        Value::Array(items) => {
+            if items.is_empty() {
+                return Err(ApiError::invalid(
+                    path,
+                    "geometry must list at least one point",
+                ));
+            }
+            if items.len() > max {
+                return Err(too_many(items.len()));
+            }
+            items
+                .iter()
+                .enumerate()
+                .map(|(i, item)| {
+                    let p = format!("geometry[{i}]");
+                    let o = Obj::new(item, &p)?;
+                    o.only(&["incidence_deg", "observation_deg", "azimuth_deg"])?;
+                    let g = Geometry {
+                        incidence_deg: in_range(
+                            o.number("incidence_deg", INCIDENCE)?,
+                            0.0,
+                            90.0,
+                            &o.field("incidence_deg"),
+                            INCIDENCE,
+                        )?,
+                        observation_deg: in_range(
+                            o.number("observation_deg", OBSERVATION)?,
+                            0.0,
+                            90.0,
+                            &o.field("observation_deg"),
+                            OBSERVATION,
+                        )?,
+                        azimuth_deg: match o.opt_number("azimuth_deg", AZIMUTH)? {
+                            None => 0.0,
+                            Some(a) => {
+                                in_range(a, -180.0, 180.0, &o.field("azimuth_deg"), AZIMUTH)?
+                            }
+                        },
+                    };
+                    Ok(g)
+                })
+                .collect()
+        }
+        Value::Object(_) => {
+            let o = Obj::new(v, path)?;
+            o.only(&["incidence_deg", "observation_deg", "azimuth_deg"])?;
+            let inc = axis(
+                o.required("incidence_deg", INCIDENCE)?,
+                "geometry.incidence_deg",
+                0.0,
+                90.0,
+                INCIDENCE,
+            )?;
+            let obs = axis(
+                o.required("observation_deg", OBSERVATION)?,
+                "geometry.observation_deg",
+                0.0,
+                90.0,
+                OBSERVATION,
+            )?;
+            let azi = match o.get("azimuth_deg") {
+                None => (0.0, 0.0, 1.0),
+                Some(a) => axis(a, "geometry.azimuth_deg", -180.0, 180.0, AZIMUTH)?,
+            };
+            let count = [inc, obs, azi]
+                .iter()
+                .map(|&(a, b, s)| range_len(a, b, s))
+                .fold(1usize, |acc, n| acc.saturating_mul(n));
+            if count > max {
+                return Err(too_many(count));
+            }
+            let mut out = Vec::with_capacity(count);
+            for &psi in &arange(inc.0, inc.1, inc.2) {
+                for &theta in &arange(obs.0, obs.1, obs.2) {
+                    for &phi in &arange(azi.0, azi.1, azi.2) {
+                        out.push(Geometry {
+                            incidence_deg: psi,
+                            observation_deg: theta,
+                            azimuth_deg: phi,
+                        });
+                    }
+                }
+            }
+            Ok(out)
+        }
+        other => Err(ApiError::invalid(
+            path,
+            format!(
+                "geometry must be a list of points or a scan object, not {}",
+                kind(other)
+            ),
+        )),
+    }
+}
+
+const WAVELENGTH: &str = "vacuum wavelengths in nm, between 1 and 1e6";
+
+/// Parses `wavelengths_nm`: a non-empty list or {start, stop, step}.
+pub fn parse_wavelengths(v: &Value, max: usize) -> Result<Vec<f64>, ApiError> {
+    let path = "wavelengths_nm";
+    let too_many = |count: usize| {
+        ApiError::too_large(format!(
+            "wavelengths_nm has {count} wavelengths; at most {max} are allowed"
+        ))
+    };
+    match v {
+        Value::Array(items) => {
+            if items.is_empty() {
+                return Err(ApiError::invalid(path, "wavelengths_nm must list at least one wavelength"));
+            }
+            if items.len() > max {
+                return Err(too_many(items.len()));
+            }
+            let w = numbers(v, path, WAVELENGTH)?;
+            for (i, &l) in w.iter().enumerate() {
+                in_range(l, WAVELENGTH_RANGE[0], WAVELENGTH_RANGE[1], &format!("{path}[{i}]"), WAVELENGTH)?;
+            }
+            Ok(w)
+        }
+        Value::Object(_) => {
+            let (a, b, s) = axis(v, path, WAVELENGTH_RANGE[0], WAVELENGTH_RANGE[1], WAVELENGTH)?;
+            let count = range_len(a, b, s);
+            if count > max {
+                return Err(too_many(count));
+            }
+            Ok(arange(a, b, s))
+        }
+        other => Err(ApiError::invalid(
+            path,
+            format!("wavelengths_nm must be a list like [650] or {{\"start\": 380, \"stop\": 780, \"step\": 10}}, not {}", kind(other)),
+        )),
+    }
+}
+
+/// Checks the light against the geometries: each incidence within an
+/// extended source's range, below 90° for a point source.
+fn check_light_geometry(light: &Light, geometries: &[Geometry]) -> Result<(), ApiError> {
+    for (i, g) in geometries.iter().enumerate() {
+        match *light {
+            Light::Extended {
+                incidence_range_deg: [a, b],
+                ..
+            } if !(g.incidence_deg >= a && g.incidence_deg <= b) => {
+                return Err(ApiError::invalid(
+                    format!("geometry[{i}].incidence_deg"),
+                    format!(
+                        "incidence {}° is the central ray of the extended source and must lie within light.incidence_range_deg = [{a}, {b}]",
+                        g.incidence_deg
+                    ),
+                ));
+            }
+            Light::Point { .. } if g.incidence_deg >= 90.0 => {
+                return Err(ApiError::invalid(
+                    format!("geometry[{i}].incidence_deg"),
+                    "a point source must be above the sample plane: incidence < 90°",
+                ));
+            }
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
+/// A validated /v1/brdf request.
+#[derive(Debug, Clone)]
+pub struct BrdfRequest {
+    /// The job for the engine.
+    pub job: BrdfJob,
+    /// R_s(ψ_c, λ) per geometry and wavelength, with a varnish.
+    pub varnish_specular: Option<Vec<f64>>,
+}
+
+/// Parses and validates a /v1/brdf body, refusing oversized work up front.
+pub fn parse_brdf(
+    body: &Map<String, Value>,
+    db: &Database,
+    limits: &Limits,
+) -> Result<BrdfRequest, ApiError> {
+    let obj = Obj::root(body);
+    let mut keys: Vec<&str> = SCENE_KEYS.to_vec();
+    keys.extend(["geometry", "wavelengths_nm"]);
+    obj.only(&keys)?;
+    let scene = parse_scene(&obj, db)?;
+    let geometries = parse_geometry(
+        obj.required(
+            "geometry",
+            "a list of {incidence_deg, observation_deg, azimuth_deg} or a scan",
+        )?,
+        limits.max_geometries,
+    )?;
+    let wavelengths = parse_wavelengths(
+        obj.required(
+            "wavelengths_nm",
+            "a list like [650] or {\"start\": 380, \"stop\": 780, \"step\": 10}",
+        )?,
+        limits.max_wavelengths,
+    )?;
+    check_light_geometry(&scene.light, &geometries)?;
+    if let Some(v) = &scene.surface.varnish {
+        if let Some(&l) = wavelengths
+            .iter()
+            .find(|&&l| v.index_at(l) > VARNISH_RANGE[1])
+        {
+            return Err(ApiError::invalid(
+                "varnish.index.cauchy",
+                format!("the Cauchy varnish index reaches {:.4} at {l} nm; n_v must stay ≤ 3 at every requested wavelength", v.index_at(l)),
+            ));
+        }
+    }
+    let samples = geometries.len().saturating_mul(wavelengths.len());
+    if samples > limits.max_samples {
+        return Err(ApiError::too_large(format!(
+            "{} geometries × {} wavelengths = {samples} values; at most {} per request",
+            geometries.len(),
+            wavelengths.len(),
+            limits.max_samples
+        )));
+    }
+    let work: f64 = geometries
+        .iter()
+        .map(|g| {
+            typical_evaluations(
+                &scene.light,
+                g,
+                &scene.surface.roughness,
+                &limits.quadrature,
+            ) as f64
+        })
+        .sum::<f64>()
+        * wavelengths.len() as f64;
+    if work > limits.max_work {
+        return Err(ApiError::too_large(format!(
+            "the request needs about {work:.3e} evaluations (geometries × wavelengths × quadrature points); the limit is {:.1e} — use fewer geometries or wavelengths, a narrower source or a rougher surface",
+            limits.max_work
+        )));
+    }
+    let index = scene.material.sample(&wavelengths, "wavelengths_nm")?;
+    let varnish_specular = scene.surface.varnish.map(|v| {
+        let mut rs = Vec::with_capacity(samples);
+        for g in &geometries {
+            let cos_psi = crate::model::geometry::sin_cos_polar_deg(g.incidence_deg).1;
+            rs.extend(
+                wavelengths
+                    .iter()
+                    .map(|&l| v.specular_reflectance(cos_psi, l)),
+            );
+        }
+        rs
+    });
+    Ok(BrdfRequest {
+        job: BrdfJob {
+            surface: scene.surface,
+            light: scene.light,
+            tolerance: scene.tolerance,
+            limits: limits.quadrature,
+            terms: SpectralTerms::new(&index, scene.surface.varnish.as_ref()),
+            geometries,
+        },
+        varnish_specular,
+    })
+}

@@ -1,0 +1,165 @@
+//! Evaluation of a whole request: geometries × wavelengths, parallel across
+//! geometries, with the plan that says what was computed and what skipped.
+//!
+//! Synchronous and pure apart from the rayon pool; the HTTP shell runs it on a
+//! blocking thread. Per-wavelength terms are prepared once per request
+//! ([`SpectralTerms`]), the geometry terms once per geometry (inside
+//! [`SpectralTerms::accumulate`]).
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::model::light::{evaluate, lobe_width_deg};
+use crate::model::{Geometry, Light, LightReport, QuadratureLimits, SpectralTerms, Surface};
+
+/// Everything needed to evaluate one BRDF request.
+#[derive(Debug, Clone)]
+pub struct BrdfJob {
+    /// Roughness, varnish, model variant.
+    pub surface: Surface,
+    /// The light source.
+    pub light: Light,
+    /// Relative tolerance of integrals.
+    pub tolerance: f64,
+    /// Quadrature budget per geometry.
+    pub limits: QuadratureLimits,
+    /// Per-wavelength indices.
+    pub terms: SpectralTerms,
+    /// The geometries, in response order.
+    pub geometries: Vec<Geometry>,
+}
+
+/// What was done, reported in the response's `plan`.
+#[derive(Debug, Clone, Default, Serialize, PartialEq)]
+pub struct Plan {
+    /// `physical` or `paper`.
+    pub model: &'static str,
+    /// `collimated`, `extended` or `point`.
+    pub light: &'static str,
+    /// Geometries evaluated.
+    pub geometries: usize,
+    /// Wavelengths per geometry.
+    pub wavelengths: usize,
+    /// `isotropic` (anisotropy terms skipped) or `anisotropic`.
+    pub roughness: &'static str,
+    /// `none` (no varnish terms), `constant` (refraction once per geometry)
+    /// or `dispersive` (refraction, D, G per wavelength).
+    pub varnish: &'static str,
+    /// Relative tolerance of the integrals.
+    pub tolerance: f64,
+    /// Geometries evaluated as collimated light.
+    pub collimated_geometries: usize,
+    /// Geometries whose integral was skipped because the source's spread
+    /// was negligible (see `skip_rule`).
+    pub skipped_integrals: usize,
+    /// Geometries integrated by adaptive Gauss–Kronrod quadrature.
+    pub integrated_geometries: usize,
+    /// Integrand evaluations (each: one lobe + F per wavelength) in total.
+    pub quadrature_points: usize,
+    /// Largest estimated relative error of any integral.
+    pub max_estimated_rel_error: f64,
+    /// False if any integral hit the quadrature budget before the tolerance.
+    pub converged: bool,
+    /// Narrowest lobe width 2·m_min in degrees, against which spreads are judged.
+    pub lobe_width_deg: f64,
+    /// The rule that decides skipping, in words.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub skip_rule: Option<&'static str>,
+    /// Time spent computing, ms.
+    pub compute_ms: f64,
+}
+
+/// The values, row-major: geometry i, wavelength j at `i * wavelengths + j`.
+#[derive(Debug, Clone)]
+pub struct BrdfOutput {
+    /// BRDF values, sr⁻¹.
+    pub values: Vec<f64>,
+    /// What was done.
+    pub plan: Plan,
+}
+
+/// The computation was cancelled (request timeout).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Cancelled;
+
+const SKIP_RULE: &str = "an integral is replaced by the central ray when the source's angular spread is below a quarter of the lobe width 2·m_min and the BRDF at the source's edges agrees with the central ray to half the tolerance at every wavelength";
+
+impl BrdfJob {
+    /// The static part of the plan.
+    fn plan(&self) -> Plan {
+        Plan {
+            model: self.surface.model.as_str(),
+            light: match self.light {
+                Light::Collimated => "collimated",
+                Light::Extended { .. } => "extended",
+                Light::Point { .. } => "point",
+            },
+            geometries: self.geometries.len(),
+            wavelengths: self.terms.len(),
+            roughness: if self.surface.roughness.is_isotropic() {
+                "isotropic"
+            } else {
+                "anisotropic"
+            },
+            varnish: match &self.surface.varnish {
+                None => "none",
+                Some(_) if self.terms.varnish_is_dispersive() => "dispersive",
+                Some(v) if v.index_at(550.0) == 1.0 => "none",
+                Some(_) => "constant",
+            },
+            tolerance: self.tolerance,
+            converged: true,
+            lobe_width_deg: lobe_width_deg(&self.surface.roughness),
+            skip_rule: (!matches!(self.light, Light::Collimated)).then_some(SKIP_RULE),
+            ..Plan::default()
+        }
+    }
+
+    /// Evaluates every geometry, in parallel; returns `Err(Cancelled)` as soon
+    /// as `cancel` is set.
+    pub fn run(&self, cancel: &AtomicBool) -> Result<BrdfOutput, Cancelled> {
+        let started = std::time::Instant::now();
+        let nl = self.terms.len();
+        let mut values = vec![0.0; self.geometries.len() * nl];
+        let mut plan = self.plan();
+        let reports: Vec<Option<LightReport>> = values
+            .par_chunks_mut(nl.max(1))
+            .zip(self.geometries.par_iter())
+            .map(|(row, geometry)| {
+                if cancel.load(Ordering::Relaxed) {
+                    return None;
+                }
+                Some(evaluate(
+                    &self.light,
+                    geometry,
+                    &self.surface,
+                    &self.terms,
+                    self.tolerance,
+                    &self.limits,
+                    row,
+                ))
+            })
+            .collect();
+        if cancel.load(Ordering::Relaxed) {
+            return Err(Cancelled);
+        }
+        for report in reports.iter().flatten() {
+            plan.quadrature_points += report.evaluations();
+            match report {
+                LightReport::Collimated => plan.collimated_geometries += 1,
+                LightReport::Skipped { .. } => plan.skipped_integrals += 1,
+                LightReport::Integrated(r) => {
+                    plan.integrated_geometries += 1;
+                    plan.max_estimated_rel_error =
+                        plan.max_estimated_rel_error.max(r.estimated_rel_error);
+                    plan.converged &= r.converged;
+                }
+            }
+        }
+        plan.compute_ms = started.elapsed().as_secs_f64() * 1e3;
+        debug_assert!(values.iter().all(|v| v.is_finite() && *v >= 0.0));
+        Ok(BrdfOutput { values, plan })
+    }
+}

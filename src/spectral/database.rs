@@ -1,0 +1,438 @@
+//! The metal database: measured n(λ), κ(λ) tables with their provenance,
+//! compiled into the binary from `data/metals/` and optionally extended or
+//! overridden at start-up from a directory in the same format.
+//!
+//! Format: `index.csv` with the header `id,name,dataset,reference,licence,notes`
+//! and, per id, `<id>.csv` with the header `wavelength_nm,n,k` (vacuum
+//! wavelengths in nm, strictly ascending; n > 0, κ ≥ 0). Tables are
+//! interpolated linearly in wavelength and never extrapolated.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::Arc;
+
+use crate::model::IndexSamples;
+
+mod embedded {
+    include!(concat!(env!("OUT_DIR"), "/embedded_metals.rs"));
+}
+
+/// Errors from loading or sampling tables.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DataError {
+    /// A malformed file, with the file and 1-based line at fault.
+    #[error("{file}, line {line}: {message}")]
+    Malformed {
+        /// File name.
+        file: String,
+        /// 1-based line number (0 when the whole file is at fault).
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// A wavelength outside the table; never extrapolated.
+    #[error("wavelength {lambda_nm} nm is outside the table of '{id}', which covers {min_nm}–{max_nm} nm; tables are not extrapolated")]
+    WavelengthOutOfRange {
+        /// Table id.
+        id: String,
+        /// The wavelength asked for.
+        lambda_nm: f64,
+        /// First tabulated wavelength.
+        min_nm: f64,
+        /// Last tabulated wavelength.
+        max_nm: f64,
+    },
+    /// An I/O failure reading a directory.
+    #[error("{0}")]
+    Io(String),
+}
+
+/// Provenance of one table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Provenance {
+    /// Dataset, e.g. "Johnson & Christy 1974 (refractiveindex.info …)".
+    pub dataset: String,
+    /// Bibliographic reference.
+    pub reference: String,
+    /// Licence of the data.
+    pub licence: String,
+    /// Caveats.
+    pub notes: String,
+}
+
+/// One metal's optical constants.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MetalTable {
+    /// Database id, e.g. "fe" or "fe-querry".
+    pub id: String,
+    /// Display name.
+    pub name: String,
+    /// Where the numbers come from.
+    pub provenance: Provenance,
+    /// Strictly ascending vacuum wavelengths, nm.
+    pub wavelengths_nm: Vec<f64>,
+    /// n(λ) > 0.
+    pub n: Vec<f64>,
+    /// κ(λ) ≥ 0.
+    pub kappa: Vec<f64>,
+}
+
+/// Why a tabulated index is unacceptable; `row` is 0-based.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TableFault {
+    /// Row at fault, if one.
+    pub row: Option<usize>,
+    /// What is wrong and what is allowed.
+    pub message: String,
+}
+
+/// Checks that a table can be interpolated: equal lengths, at least two
+/// rows, finite values, strictly ascending positive wavelengths, n > 0,
+/// κ ≥ 0.
+pub fn check_table(wavelengths_nm: &[f64], n: &[f64], kappa: &[f64]) -> Result<(), TableFault> {
+    if wavelengths_nm.len() != n.len() || n.len() != kappa.len() {
+        return Err(TableFault {
+            row: None,
+            message: format!(
+                "wavelengths, n and k must have equal lengths (got {}, {}, {})",
+                wavelengths_nm.len(),
+                n.len(),
+                kappa.len()
+            ),
+        });
+    }
+    if wavelengths_nm.len() < 2 {
+        return Err(TableFault {
+            row: None,
+            message: "a table needs at least 2 rows to be interpolated".into(),
+        });
+    }
+    for i in 0..wavelengths_nm.len() {
+        let (l, ni, ki) = (wavelengths_nm[i], n[i], kappa[i]);
+        let fault = |message: String| {
+            Err(TableFault {
+                row: Some(i),
+                message,
+            })
+        };
+        if !(l.is_finite() && l > 0.0) {
+            return fault(format!(
+                "wavelength must be a finite number > 0 nm (got {l})"
+            ));
+        }
+        if !(ni.is_finite() && ni > 0.0) {
+            return fault(format!("n must be finite and > 0 (got {ni})"));
+        }
+        if !(ki.is_finite() && ki >= 0.0) {
+            return fault(format!("k must be finite and ≥ 0 (got {ki})"));
+        }
+        if i > 0 && l <= wavelengths_nm[i - 1] {
+            return fault(format!(
+                "wavelengths must be strictly ascending ({l} nm follows {} nm)",
+                wavelengths_nm[i - 1]
+            ));
+        }
+    }
+    Ok(())
+}
+
+impl MetalTable {
+    /// [first, last] tabulated wavelength, nm.
+    pub fn range_nm(&self) -> [f64; 2] {
+        [self.wavelengths_nm[0], *self.wavelengths_nm.last().unwrap()]
+    }
+
+    /// n and κ at `lambda_nm` by linear interpolation; an error outside the
+    /// table (never extrapolated).
+    pub fn at(&self, lambda_nm: f64) -> Result<(f64, f64), DataError> {
+        let [min_nm, max_nm] = self.range_nm();
+        if !(lambda_nm >= min_nm && lambda_nm <= max_nm) {
+            return Err(DataError::WavelengthOutOfRange {
+                id: self.id.clone(),
+                lambda_nm,
+                min_nm,
+                max_nm,
+            });
+        }
+        let w = &self.wavelengths_nm;
+        // First index with w[i] ≥ λ; the segment is [i − 1, i].
+        let i = w.partition_point(|&x| x < lambda_nm).max(1);
+        let t = (lambda_nm - w[i - 1]) / (w[i] - w[i - 1]);
+        let lerp = |v: &[f64]| v[i - 1] + t * (v[i] - v[i - 1]);
+        Ok((lerp(&self.n), lerp(&self.kappa)))
+    }
+
+    /// The table sampled on `wavelengths_nm`, once per request.
+    pub fn sample(&self, wavelengths_nm: &[f64]) -> Result<IndexSamples, DataError> {
+        let mut n = Vec::with_capacity(wavelengths_nm.len());
+        let mut kappa = Vec::with_capacity(wavelengths_nm.len());
+        for &l in wavelengths_nm {
+            let (ni, ki) = self.at(l)?;
+            n.push(ni);
+            kappa.push(ki);
+        }
+        Ok(IndexSamples {
+            wavelengths_nm: wavelengths_nm.to_vec(),
+            n,
+            kappa,
+        })
+    }
+}
+
+/// All metals the service knows, in index order.
+#[derive(Debug, Clone, Default)]
+pub struct Database {
+    order: Vec<String>,
+    metals: BTreeMap<String, Arc<MetalTable>>,
+}
+
+#[derive(serde::Deserialize)]
+struct IndexRow {
+    id: String,
+    name: String,
+    dataset: String,
+    reference: String,
+    licence: String,
+    notes: String,
+}
+
+impl Database {
+    /// The database compiled into the binary from `data/metals/`.
+    pub fn embedded() -> Self {
+        let tables = embedded::EMBEDDED_TABLES;
+        Self::from_sources("index.csv", embedded::EMBEDDED_INDEX, |id| {
+            tables
+                .iter()
+                .find(|(t, _)| *t == id)
+                .map(|(_, text)| text.to_string())
+                .ok_or_else(|| DataError::Io(format!("{id}.csv is not embedded")))
+        })
+        .expect("the embedded metal database is validated by its tests")
+    }
+
+    /// Reads `index.csv` and the `<id>.csv` it lists from `dir`.
+    pub fn from_dir(dir: &Path) -> Result<Self, DataError> {
+        let index_path = dir.join("index.csv");
+        let index = std::fs::read_to_string(&index_path)
+            .map_err(|e| DataError::Io(format!("{}: {e}", index_path.display())))?;
+        Self::from_sources(&index_path.display().to_string(), &index, |id| {
+            let p = dir.join(format!("{id}.csv"));
+            std::fs::read_to_string(&p).map_err(|e| DataError::Io(format!("{}: {e}", p.display())))
+        })
+    }
+
+    fn from_sources(
+        index_name: &str,
+        index: &str,
+        mut read_table: impl FnMut(&str) -> Result<String, DataError>,
+    ) -> Result<Self, DataError> {
+        let mut db = Database::default();
+        let mut reader = csv::Reader::from_reader(index.as_bytes());
+        let malformed = |line: usize, message: String| DataError::Malformed {
+            file: index_name.to_string(),
+            line,
+            message,
+        };
+        let header = reader
+            .headers()
+            .map_err(|e| malformed(1, e.to_string()))?
+            .clone();
+        let expected = ["id", "name", "dataset", "reference", "licence", "notes"];
+        if header.iter().collect::<Vec<_>>() != expected {
+            return Err(malformed(
+                1,
+                format!("header must be {}", expected.join(",")),
+            ));
+        }
+        for record in reader.deserialize::<IndexRow>() {
+            let row = record.map_err(|e| {
+                let line = e.position().map_or(0, |p| p.line() as usize);
+                malformed(line, e.to_string())
+            })?;
+            let valid_id = !row.id.is_empty()
+                && row
+                    .id
+                    .chars()
+                    .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-' || c == '_');
+            if !valid_id {
+                return Err(malformed(
+                    0,
+                    format!(
+                        "id '{}' must be lowercase letters, digits, '-' or '_'",
+                        row.id
+                    ),
+                ));
+            }
+            let text = read_table(&row.id)?;
+            let (wavelengths_nm, n, kappa) = parse_table(&format!("{}.csv", row.id), &text)?;
+            let table = MetalTable {
+                id: row.id.clone(),
+                name: row.name,
+                provenance: Provenance {
+                    dataset: row.dataset,
+                    reference: row.reference,
+                    licence: row.licence,
+                    notes: row.notes,
+                },
+                wavelengths_nm,
+                n,
+                kappa,
+            };
+            db.insert(table);
+        }
+        Ok(db)
+    }
+
+    /// Adds a table, replacing one of the same id (keeping its position).
+    pub fn insert(&mut self, table: MetalTable) {
+        if !self.metals.contains_key(&table.id) {
+            self.order.push(table.id.clone());
+        }
+        self.metals.insert(table.id.clone(), Arc::new(table));
+    }
+
+    /// This database with every table of `other` added or overriding.
+    pub fn merged_with(mut self, other: Database) -> Self {
+        for id in &other.order {
+            self.insert((*other.metals[id]).clone());
+        }
+        self
+    }
+
+    /// The table of `id`.
+    pub fn get(&self, id: &str) -> Option<&Arc<MetalTable>> {
+        self.metals.get(id)
+    }
+
+    /// All tables in index order.
+    pub fn iter(&self) -> impl Iterator<Item = &Arc<MetalTable>> {
+        self.order.iter().map(|id| &self.metals[id])
+    }
+
+    /// All ids in index order.
+    pub fn ids(&self) -> impl Iterator<Item = &str> {
+        self.order.iter().map(String::as_str)
+    }
+}
+
+/// Parses and validates a `wavelength_nm,n,k` table.
+pub fn parse_table(file: &str, text: &str) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>), DataError> {
+    let malformed = |line: usize, message: String| DataError::Malformed {
+        file: file.to_string(),
+        line,
+        message,
+    };
+    let mut reader = csv::Reader::from_reader(text.as_bytes());
+    let header = reader.headers().map_err(|e| malformed(1, e.to_string()))?;
+    if header.iter().map(str::trim).collect::<Vec<_>>() != ["wavelength_nm", "n", "k"] {
+        return Err(malformed(1, "header must be wavelength_nm,n,k".into()));
+    }
+    let (mut w, mut n, mut k) = (Vec::new(), Vec::new(), Vec::new());
+    let mut lines = Vec::new();
+    for record in reader.records() {
+        let record = record
+            .map_err(|e| malformed(e.position().map_or(0, |p| p.line() as usize), e.to_string()))?;
+        let line = record.position().map_or(0, |p| p.line() as usize);
+        let field = |i: usize, name: &str| -> Result<f64, DataError> {
+            let raw = record.get(i).unwrap_or("").trim();
+            raw.parse::<f64>()
+                .map_err(|_| malformed(line, format!("{name} '{raw}' is not a number")))
+        };
+        if record.len() != 3 {
+            return Err(malformed(
+                line,
+                format!("expected 3 fields, found {}", record.len()),
+            ));
+        }
+        w.push(field(0, "wavelength_nm")?);
+        n.push(field(1, "n")?);
+        k.push(field(2, "k")?);
+        lines.push(line);
+    }
+    check_table(&w, &n, &k)
+        .map_err(|fault| malformed(fault.row.map_or(0, |r| lines[r]), fault.message))?;
+    Ok((w, n, k))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn embedded_database_has_the_required_metals_with_provenance() {
+        let db = Database::embedded();
+        for id in [
+            "fe",
+            "al",
+            "cr",
+            "cu",
+            "au",
+            "ag",
+            "ni",
+            "ti",
+            "brass",
+            "stainless",
+            "fe-querry",
+        ] {
+            let t = db.get(id).unwrap_or_else(|| panic!("{id} missing"));
+            assert!(!t.provenance.reference.is_empty() && t.provenance.licence.contains("CC0"));
+            let [lo, hi] = t.range_nm();
+            assert!(
+                lo <= 380.0 && hi >= 780.0,
+                "{id} does not cover the visible"
+            );
+        }
+        assert!(db.get("sn").is_none() && db.get("zn").is_none());
+        assert_eq!(db.ids().next(), Some("fe"));
+    }
+
+    #[test]
+    fn interpolation_reproduces_the_sanity_values_of_sources_md() {
+        let db = Database::embedded();
+        let check = |id: &str, l: f64, n: f64, k: f64| {
+            let (ni, ki) = db.get(id).unwrap().at(l).unwrap();
+            assert!(
+                (ni - n).abs() < 6e-4 && (ki - k).abs() < 6e-4,
+                "{id}@{l}: {ni}+{ki}i"
+            );
+        };
+        check("fe-querry", 650.0, 2.427, 3.361);
+        check("fe", 650.0, 2.911, 3.089);
+        check("al", 550.0, 1.015, 6.627);
+        check("cu", 550.0, 1.007, 2.582);
+        check("au-mcpeak", 550.0, 0.324, 2.597);
+    }
+
+    #[test]
+    fn tabulated_points_are_returned_exactly_and_ends_are_inclusive() {
+        let db = Database::embedded();
+        let fe = db.get("fe").unwrap();
+        for i in 0..fe.wavelengths_nm.len() {
+            assert_eq!(fe.at(fe.wavelengths_nm[i]).unwrap(), (fe.n[i], fe.kappa[i]));
+        }
+        let [lo, hi] = fe.range_nm();
+        assert!(matches!(
+            fe.at(hi + 1e-9),
+            Err(DataError::WavelengthOutOfRange { .. })
+        ));
+        assert!(fe.at(lo - 1e-9).is_err());
+        let msg = fe.at(5000.0).unwrap_err().to_string();
+        assert!(msg.contains("188") && msg.contains("1937"), "{msg}");
+    }
+
+    #[test]
+    fn malformed_tables_name_file_and_line() {
+        let err = parse_table("x.csv", "wavelength_nm,n,k\n400,1,2\n390,1,2\n").unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "x.csv, line 3: wavelengths must be strictly ascending (390 nm follows 400 nm)"
+        );
+        let err = parse_table("x.csv", "wavelength_nm,n,k\n400,1,2\n500,-1,2\n").unwrap_err();
+        assert!(err.to_string().starts_with("x.csv, line 3: n must be"));
+        let err = parse_table("x.csv", "wavelength_nm,n,k\n400,1,2\n500,1,-0.1\n").unwrap_err();
+        assert!(err.to_string().contains("k must be"));
+        let err = parse_table("x.csv", "wavelength_nm,n,k\n400,1,abc\n").unwrap_err();
+        assert!(err.to_string().contains("line 2") && err.to_string().contains("'abc'"));
+        assert!(parse_table("x.csv", "lambda,n,k\n400,1,2\n500,1,2\n").is_err());
+    }
+}
