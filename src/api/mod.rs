@@ -19,7 +19,7 @@ use axum::extract::{MatchedPath, Path, Request, State};
 use axum::http::{header, StatusCode};
 use axum::middleware::{self, Next};
 use axum::response::{IntoResponse, Response};
-use axum::routing::{get, post};
+use axum::routing::{get, post, MethodRouter};
 use axum::{Json, Router};
 use tokio::sync::Semaphore;
 
@@ -54,14 +54,35 @@ impl AppState {
     }
 }
 
+/// Every route the service answers, as (method, path template). The router
+/// is built from this table, so it is also the list the OpenAPI document is
+/// checked against.
+pub const ROUTES: [(&str, &str); 5] = [
+    ("GET", "/healthz"),
+    ("GET", "/openapi.yaml"),
+    ("GET", "/v1/metals"),
+    ("GET", "/v1/metals/{id}"),
+    ("POST", "/v1/brdf"),
+];
+
+fn handler(method: &str, path: &str) -> MethodRouter<AppState> {
+    match (method, path) {
+        ("GET", "/healthz") => get(healthz),
+        ("GET", "/openapi.yaml") => get(openapi),
+        ("GET", "/v1/metals") => get(list_metals),
+        ("GET", "/v1/metals/{id}") => get(get_metal),
+        ("POST", "/v1/brdf") => post(brdf),
+        _ => unreachable!("ROUTES lists {method} {path} without a handler"),
+    }
+}
+
 /// The application router.
 pub fn app(state: AppState) -> Router {
-    Router::new()
-        .route("/healthz", get(healthz))
-        .route("/openapi.yaml", get(openapi))
-        .route("/v1/metals", get(list_metals))
-        .route("/v1/metals/{id}", get(get_metal))
-        .route("/v1/brdf", post(brdf))
+    ROUTES
+        .iter()
+        .fold(Router::new(), |router, &(method, path)| {
+            router.route(path, handler(method, path))
+        })
         .fallback(not_found)
         .method_not_allowed_fallback(method_not_allowed)
         .layer(middleware::from_fn(log_request))

@@ -334,49 +334,50 @@ fn parse_varnish(v: &Value, path: &str) -> Result<Varnish, ApiError> {
     )?;
     let field = "varnish.index";
     let what = "1 ≤ n_v ≤ 3 (typical 1.5)";
-    let index =
-        match index {
-            Value::Number(_) => {
-                let n_v = number(index, field, what)?;
-                VarnishIndex::Constant(in_range(
-                    n_v,
-                    VARNISH_RANGE[0],
-                    VARNISH_RANGE[1],
-                    field,
-                    what,
-                )?)
-            }
-            Value::Object(_) => {
-                let o = Obj::new(index, field)?;
-                o.only(&["cauchy"])?;
-                let c = o.object("cauchy", "{\"a\": ..., \"b_um2\": ...}")?;
-                c.only(&["a", "b_um2"])?;
-                let a = c.number("a", "Cauchy's a, n_v(λ) = a + b/λ²")?;
-                let b = c.number("b_um2", "Cauchy's b in µm²")?;
-                in_range(
-                    a,
-                    VARNISH_RANGE[0],
-                    VARNISH_RANGE[1],
-                    "varnish.index.cauchy.a",
-                    "a must be between 1 and 3",
-                )?;
-                in_range(
-                    b,
-                    0.0,
-                    1.0,
-                    "varnish.index.cauchy.b_um2",
-                    "b must be between 0 and 1 µm² (typical 0.003–0.01)",
-                )?;
-                VarnishIndex::Cauchy { a, b_um2: b }
-            }
-            other => return Err(ApiError::invalid(
+    let index = match index {
+        Value::Number(_) => {
+            let n_v = number(index, field, what)?;
+            VarnishIndex::Constant(in_range(
+                n_v,
+                VARNISH_RANGE[0],
+                VARNISH_RANGE[1],
+                field,
+                what,
+            )?)
+        }
+        Value::Object(_) => {
+            let o = Obj::new(index, field)?;
+            o.only(&["cauchy"])?;
+            let c = o.object("cauchy", "{\"a\": ..., \"b_um2\": ...}")?;
+            c.only(&["a", "b_um2"])?;
+            let a = c.number("a", "Cauchy's a, n_v(λ) = a + b/λ²")?;
+            let b = c.number("b_um2", "Cauchy's b in µm²")?;
+            in_range(
+                a,
+                VARNISH_RANGE[0],
+                VARNISH_RANGE[1],
+                "varnish.index.cauchy.a",
+                "a must be between 1 and 3",
+            )?;
+            in_range(
+                b,
+                0.0,
+                1.0,
+                "varnish.index.cauchy.b_um2",
+                "b must be between 0 and 1 µm² (typical 0.003–0.01)",
+            )?;
+            VarnishIndex::Cauchy { a, b_um2: b }
+        }
+        other => {
+            return Err(ApiError::invalid(
                 field,
                 format!(
                     "varnish.index must be a number ({what}) or {{\"cauchy\": {{...}}}}, not {}",
                     kind(other)
                 ),
-            )),
-        };
+            ))
+        }
+    };
     Ok(Varnish { index })
 }
 

@@ -1,0 +1,813 @@
+//! HTTP integration tests against a real server on 127.0.0.1:0: every
+//! endpoint, the paper's test case, the OpenAPI document against the router,
+//! and a table of bad inputs (each → the right 4xx, the server stays healthy).
+
+use std::time::Duration;
+
+use glint::api::{self, AppState, Limits, ROUTES};
+use glint::model::light::evaluate;
+use glint::model::{
+    Geometry, IndexSamples, Light, Model, QuadratureLimits, Roughness, SpectralTerms, Surface,
+    Varnish, VarnishIndex,
+};
+use glint::spectral::Database;
+use serde_json::{json, Value};
+
+struct Server {
+    base: String,
+    client: reqwest::Client,
+}
+
+async fn start_with(limits: Limits) -> Server {
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let addr = listener.local_addr().unwrap();
+    let state = AppState::new(Database::embedded(), limits);
+    tokio::spawn(api::serve(listener, state, std::future::pending()));
+    Server {
+        base: format!("http://{addr}"),
+        client: reqwest::Client::new(),
+    }
+}
+
+async fn start() -> Server {
+    start_with(Limits::default()).await
+}
+
+impl Server {
+    async fn get(&self, path: &str) -> (u16, Value) {
+        let r = self
+            .client
+            .get(format!("{}{path}", self.base))
+            .send()
+            .await
+            .unwrap();
+        let status = r.status().as_u16();
+        (status, r.json().await.unwrap_or(Value::Null))
+    }
+
+    async fn post_raw(&self, path: &str, body: impl Into<reqwest::Body>) -> (u16, Value) {
+        let r = self
+            .client
+            .post(format!("{}{path}", self.base))
+            .header("content-type", "application/json")
+            .body(body)
+            .send()
+            .await
+            .unwrap();
+        let status = r.status().as_u16();
+        (status, r.json().await.unwrap_or(Value::Null))
+    }
+
+    async fn post(&self, path: &str, body: &Value) -> (u16, Value) {
+        self.post_raw(path, body.to_string()).await
+    }
+}
+
+fn paper_case() -> Value {
+    json!({
+        "material": {"n": 2.29, "k": 3.37},
+        "roughness": {"m": 0.03},
+        "varnish": {"index": 1.5},
+        "model": "paper",
+        "light": {"type": "extended", "incidence_range_deg": [14.2, 19.8], "weighting": "uniform", "method": "shift"},
+        "geometry": {"incidence_deg": 17, "observation_deg": {"start": 0, "stop": 40, "step": 0.5}},
+        "wavelengths_nm": [650]
+    })
+}
+
+fn assert_error(
+    status: u16,
+    body: &Value,
+    want_status: u16,
+    want_code: &str,
+    want_field: Option<&str>,
+    case: &str,
+) {
+    assert_eq!(status, want_status, "{case}: {body}");
+    let err = &body["error"];
+    assert_eq!(err["code"], want_code, "{case}: {body}");
+    let message = err["message"].as_str().unwrap_or("");
+    assert!(message.len() > 10, "{case}: message too thin: {body}");
+    if let Some(field) = want_field {
+        assert_eq!(err["field"], field, "{case}: {body}");
+    }
+}
+
+#[tokio::test]
+async fn healthz_answers_ok() {
+    let s = start().await;
+    assert_eq!(s.get("/healthz").await, (200, json!({"status": "ok"})));
+}
+
+#[tokio::test]
+async fn metals_list_and_detail_carry_provenance_and_the_table() {
+    let s = start().await;
+    let (status, list) = s.get("/v1/metals").await;
+    assert_eq!(status, 200);
+    let metals = list["metals"].as_array().unwrap();
+    let ids: Vec<&str> = metals.iter().map(|m| m["id"].as_str().unwrap()).collect();
+    for id in [
+        "fe",
+        "al",
+        "cr",
+        "cu",
+        "au",
+        "ag",
+        "ni",
+        "ti",
+        "brass",
+        "stainless",
+        "fe-querry",
+    ] {
+        assert!(ids.contains(&id), "{id} missing from {ids:?}");
+    }
+    let fe = &metals[0];
+    assert_eq!(fe["id"], "fe");
+    assert_eq!(fe["wavelength_range_nm"], json!([188.0, 1937.0]));
+    assert!(fe["reference"].as_str().unwrap().contains("Johnson"));
+    assert!(fe["source"].as_str().unwrap().contains("Johnson"));
+
+    let (status, detail) = s.get("/v1/metals/fe-querry").await;
+    assert_eq!(status, 200);
+    let w = detail["wavelengths_nm"].as_array().unwrap();
+    assert_eq!(w.len(), detail["n"].as_array().unwrap().len());
+    assert_eq!(w.len(), detail["k"].as_array().unwrap().len());
+    assert_eq!(w.len(), 611);
+
+    let (status, body) = s.get("/v1/metals/unobtainium").await;
+    assert_error(status, &body, 404, "unknown_metal", None, "unknown id");
+}
+
+#[tokio::test]
+async fn openapi_lists_exactly_the_served_routes_and_its_examples_are_accepted() {
+    let s = start().await;
+    let r = s
+        .client
+        .get(format!("{}/openapi.yaml", s.base))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 200);
+    let text = r.text().await.unwrap();
+    let doc: Value = serde_yaml_ng::from_str(&text).unwrap();
+    assert!(doc["openapi"].as_str().unwrap().starts_with("3.1"));
+    let mut documented: Vec<(String, String)> = Vec::new();
+    for (path, item) in doc["paths"].as_object().unwrap() {
+        for method in item.as_object().unwrap().keys() {
+            if ["get", "post", "put", "delete", "patch"].contains(&method.as_str()) {
+                documented.push((method.to_uppercase(), path.clone()));
+            }
+        }
+    }
+    documented.sort();
+    let mut served: Vec<(String, String)> = ROUTES
+        .iter()
+        .map(|(m, p)| (m.to_string(), p.to_string()))
+        .collect();
+    served.sort();
+    assert_eq!(documented, served);
+
+    // Each served route answers (not the router's fallback).
+    for (method, path) in &served {
+        let url = format!("{}{}", s.base, path.replace("{id}", "fe"));
+        let r = match method.as_str() {
+            "GET" => s.client.get(&url).send().await.unwrap(),
+            _ => s.client.post(&url).body("{}").send().await.unwrap(),
+        };
+        let status = r.status().as_u16();
+        let body: Value = r.json().await.unwrap_or(Value::Null);
+        assert!(
+            status != 404 && status != 405,
+            "{method} {path}: {status} {body}"
+        );
+    }
+
+    // Every example request body in the document is accepted.
+    let examples = doc["paths"]["/v1/brdf"]["post"]["requestBody"]["content"]["application/json"]
+        ["examples"]
+        .as_object()
+        .expect("POST /v1/brdf has request examples");
+    assert!(!examples.is_empty());
+    for (name, example) in examples {
+        let (status, body) = s.post("/v1/brdf", &example["value"]).await;
+        assert_eq!(status, 200, "example {name}: {body}");
+    }
+}
+
+/// The collimated BRDF straight from the model, for comparison.
+fn model_brdf(surface: &Surface, n: f64, k: f64, g: Geometry, light: &Light, tol: f64) -> f64 {
+    let terms = SpectralTerms::new(
+        &IndexSamples {
+            wavelengths_nm: vec![650.0],
+            n: vec![n],
+            kappa: vec![k],
+        },
+        surface.varnish.as_ref(),
+    );
+    let mut out = [0.0];
+    evaluate(
+        light,
+        &g,
+        surface,
+        &terms,
+        tol,
+        &QuadratureLimits::default(),
+        &mut out,
+    );
+    out[0]
+}
+
+#[tokio::test]
+async fn paper_test_case_matches_the_model_and_reports_its_plan() {
+    let s = start().await;
+    let (status, body) = s.post("/v1/brdf", &paper_case()).await;
+    assert_eq!(status, 200, "{body}");
+    assert_eq!(body["units"], "1/sr");
+    assert_eq!(body["wavelengths_nm"], json!([650.0]));
+    let results = body["results"].as_array().unwrap();
+    assert_eq!(results.len(), 81);
+    let surface = Surface {
+        roughness: Roughness::isotropic(0.03),
+        varnish: Some(Varnish {
+            index: VarnishIndex::Constant(1.5),
+        }),
+        model: Model::Paper,
+    };
+    let light = Light::Extended {
+        incidence_range_deg: [14.2, 19.8],
+        azimuth_range_deg: [0.0, 0.0],
+        weighting: glint::model::Weighting::Uniform,
+        method: glint::model::ExtendedMethod::Shift,
+    };
+    for r in results {
+        let theta = r["observation_deg"].as_f64().unwrap();
+        let got = r["brdf"][0].as_f64().unwrap();
+        let g = Geometry {
+            incidence_deg: 17.0,
+            observation_deg: theta,
+            azimuth_deg: 0.0,
+        };
+        let want = model_brdf(&surface, 2.29, 3.37, g, &light, 1e-4);
+        assert_eq!(got, want, "θ = {theta}");
+        assert!(got >= 0.0);
+        // R_s(17°) of n_v = 1.5.
+        let rs = r["varnish_specular"][0].as_f64().unwrap();
+        assert!((rs - 0.040135).abs() < 1e-5, "{rs}");
+    }
+    let plan = &body["plan"];
+    assert_eq!(plan["light"], "extended");
+    assert_eq!(plan["model"], "paper");
+    assert_eq!(plan["varnish"], "constant");
+    assert_eq!(plan["geometries"], 81);
+    assert_eq!(
+        plan["integrated_geometries"].as_u64().unwrap()
+            + plan["skipped_integrals"].as_u64().unwrap(),
+        81
+    );
+    assert!(plan["quadrature_points"].as_u64().unwrap() >= 81 * 15);
+    assert_eq!(plan["converged"], true);
+    assert!(plan["max_estimated_rel_error"].as_f64().unwrap() <= 1e-4);
+}
+
+#[tokio::test]
+async fn database_metal_with_a_spectrum_and_a_point_list() {
+    let s = start().await;
+    let body = json!({
+        "material": {"metal": "al"},
+        "roughness": {"m_parallel": 0.05, "m_perpendicular": 0.2, "stroke_azimuth_deg": 30},
+        "geometry": [{"incidence_deg": 45, "observation_deg": 45}, {"incidence_deg": 45, "observation_deg": 30, "azimuth_deg": 90}],
+        "wavelengths_nm": {"start": 400, "stop": 700, "step": 10}
+    });
+    let (status, out) = s.post("/v1/brdf", &body).await;
+    assert_eq!(status, 200, "{out}");
+    let results = out["results"].as_array().unwrap();
+    assert_eq!(results.len(), 2);
+    assert_eq!(results[0]["brdf"].as_array().unwrap().len(), 31);
+    assert!(results[0].get("varnish_specular").is_none());
+    assert_eq!(out["plan"]["roughness"], "anisotropic");
+    assert_eq!(out["plan"]["varnish"], "none");
+    // At the mirror direction H = N: D_n = 1/(π m∥ m⊥), G = 1, so
+    // f = F(45°) / (4 π m∥ m⊥ cos²45°) — check at 550 nm against the table.
+    let db = Database::embedded();
+    let (n, k) = db.get("al").unwrap().at(550.0).unwrap();
+    let f = glint::model::fresnel::fresnel(
+        45f64.to_radians().cos(),
+        glint::model::fresnel::FresnelIndex::new(n, k),
+    );
+    let want = f / (4.0 * std::f64::consts::PI * 0.05 * 0.2 * 0.5);
+    let got = results[0]["brdf"][15].as_f64().unwrap();
+    assert!((got - want).abs() < 1e-12 * want, "{got} vs {want}");
+}
+
+#[tokio::test]
+async fn custom_table_and_out_of_range_wavelengths() {
+    let s = start().await;
+    let mut body = json!({
+        "material": {"nk": {"wavelengths_nm": [400, 500, 600], "n": [1.0, 2.0, 3.0], "k": [3.0, 3.0, 3.0]}},
+        "roughness": {"m": 0.1},
+        "geometry": [{"incidence_deg": 0, "observation_deg": 0}],
+        "wavelengths_nm": [450]
+    });
+    let (status, out) = s.post("/v1/brdf", &body).await;
+    assert_eq!(status, 200, "{out}");
+    // Normal incidence and view: α = 0, G = 1, F(0) with n = 1.5 (interpolated).
+    let f0 = (0.25 + 9.0) / (6.25 + 9.0);
+    let want = f0 / (4.0 * std::f64::consts::PI * 0.01);
+    let got = out["results"][0]["brdf"][0].as_f64().unwrap();
+    assert!((got - want).abs() < 1e-13 * want);
+
+    body["wavelengths_nm"] = json!([650]);
+    let (status, out) = s.post("/v1/brdf", &body).await;
+    assert_error(
+        status,
+        &out,
+        422,
+        "wavelength_out_of_range",
+        Some("wavelengths_nm"),
+        "custom range",
+    );
+    assert!(out["error"]["message"]
+        .as_str()
+        .unwrap()
+        .contains("400–600"));
+
+    let body = json!({"material": {"metal": "fe"}, "roughness": {"m": 0.1},
+        "geometry": [{"incidence_deg": 0, "observation_deg": 0}], "wavelengths_nm": [2500]});
+    let (status, out) = s.post("/v1/brdf", &body).await;
+    assert_error(
+        status,
+        &out,
+        422,
+        "wavelength_out_of_range",
+        Some("wavelengths_nm"),
+        "fe range",
+    );
+    assert!(out["error"]["message"]
+        .as_str()
+        .unwrap()
+        .contains("188–1937"));
+}
+
+#[tokio::test]
+async fn bad_inputs_get_clear_4xx_errors_and_the_server_stays_healthy() {
+    let s = start().await;
+    let ok = || {
+        json!({
+            "material": {"metal": "fe"}, "roughness": {"m": 0.1},
+            "geometry": [{"incidence_deg": 30, "observation_deg": 30}], "wavelengths_nm": [550]
+        })
+    };
+    let with = |pointer: &str, value: Value| {
+        let mut b = ok();
+        let (parent, key) = pointer.rsplit_once('/').unwrap();
+        let target = if parent.is_empty() {
+            &mut b
+        } else {
+            b.pointer_mut(parent).unwrap()
+        };
+        target[key] = value;
+        b
+    };
+    let without = |key: &str| {
+        let mut b = ok();
+        b.as_object_mut().unwrap().remove(key);
+        b
+    };
+    let cases: Vec<(&str, Value, u16, &str, Option<&str>)> = vec![
+        (
+            "unknown metal",
+            with("/material/metal", json!("xx")),
+            422,
+            "unknown_metal",
+            Some("material.metal"),
+        ),
+        (
+            "metal not a string",
+            with("/material/metal", json!(3)),
+            422,
+            "invalid_parameter",
+            Some("material.metal"),
+        ),
+        (
+            "two material forms",
+            with("/material/n", json!(2.0)),
+            422,
+            "invalid_parameter",
+            Some("material"),
+        ),
+        (
+            "n ≤ 0",
+            json!({"material": {"n": 0, "k": 1}, "roughness": {"m": 0.1}, "geometry": [{"incidence_deg": 1, "observation_deg": 1}], "wavelengths_nm": [550]}),
+            422,
+            "invalid_parameter",
+            Some("material.n"),
+        ),
+        (
+            "κ < 0",
+            json!({"material": {"n": 1, "k": -1}, "roughness": {"m": 0.1}, "geometry": [{"incidence_deg": 1, "observation_deg": 1}], "wavelengths_nm": [550]}),
+            422,
+            "invalid_parameter",
+            Some("material.k"),
+        ),
+        (
+            "unsorted table",
+            with(
+                "/material",
+                json!({"nk": {"wavelengths_nm": [500, 400], "n": [1, 1], "k": [1, 1]}}),
+            ),
+            422,
+            "invalid_parameter",
+            Some("material.nk.wavelengths_nm[1]"),
+        ),
+        (
+            "unequal table",
+            with(
+                "/material",
+                json!({"nk": {"wavelengths_nm": [400, 500], "n": [1], "k": [1, 1]}}),
+            ),
+            422,
+            "invalid_parameter",
+            Some("material.nk"),
+        ),
+        (
+            "m = 0",
+            with("/roughness/m", json!(0)),
+            422,
+            "invalid_parameter",
+            Some("roughness.m"),
+        ),
+        (
+            "m negative",
+            with("/roughness/m", json!(-0.1)),
+            422,
+            "invalid_parameter",
+            Some("roughness.m"),
+        ),
+        (
+            "m is a string",
+            with("/roughness/m", json!("rough")),
+            422,
+            "invalid_parameter",
+            Some("roughness.m"),
+        ),
+        (
+            "both roughness forms",
+            with("/roughness/m_parallel", json!(0.1)),
+            422,
+            "invalid_parameter",
+            Some("roughness"),
+        ),
+        (
+            "missing roughness",
+            without("roughness"),
+            422,
+            "invalid_parameter",
+            Some("roughness"),
+        ),
+        (
+            "unknown roughness field",
+            with("/roughness/sigma", json!(1)),
+            422,
+            "invalid_parameter",
+            Some("roughness.sigma"),
+        ),
+        (
+            "n_v < 1",
+            with("/varnish", json!({"index": 0.9})),
+            422,
+            "invalid_parameter",
+            Some("varnish.index"),
+        ),
+        (
+            "n_v > 3",
+            with("/varnish", json!({"index": 3.5})),
+            422,
+            "invalid_parameter",
+            Some("varnish.index"),
+        ),
+        (
+            "bad cauchy",
+            with("/varnish", json!({"index": {"cauchy": {"a": 1.5}}})),
+            422,
+            "invalid_parameter",
+            Some("varnish.index.cauchy.b_um2"),
+        ),
+        (
+            "incidence > 90",
+            with(
+                "/geometry",
+                json!([{"incidence_deg": 91, "observation_deg": 0}]),
+            ),
+            422,
+            "invalid_parameter",
+            Some("geometry[0].incidence_deg"),
+        ),
+        (
+            "observation < 0",
+            with(
+                "/geometry",
+                json!([{"incidence_deg": 10, "observation_deg": -1}]),
+            ),
+            422,
+            "invalid_parameter",
+            Some("geometry[0].observation_deg"),
+        ),
+        (
+            "azimuth > 180",
+            with(
+                "/geometry",
+                json!([{"incidence_deg": 10, "observation_deg": 1, "azimuth_deg": 181}]),
+            ),
+            422,
+            "invalid_parameter",
+            Some("geometry[0].azimuth_deg"),
+        ),
+        (
+            "empty geometry",
+            with("/geometry", json!([])),
+            422,
+            "invalid_parameter",
+            Some("geometry"),
+        ),
+        (
+            "scan step 0",
+            with(
+                "/geometry",
+                json!({"incidence_deg": 10, "observation_deg": {"start": 0, "stop": 10, "step": 0}}),
+            ),
+            422,
+            "invalid_parameter",
+            Some("geometry.observation_deg.step"),
+        ),
+        (
+            "scan reversed",
+            with(
+                "/geometry",
+                json!({"incidence_deg": 10, "observation_deg": {"start": 10, "stop": 0, "step": 1}}),
+            ),
+            422,
+            "invalid_parameter",
+            Some("geometry.observation_deg"),
+        ),
+        (
+            "scan too big",
+            with(
+                "/geometry",
+                json!({"incidence_deg": {"start": 0, "stop": 90, "step": 0.01}, "observation_deg": {"start": 0, "stop": 90, "step": 0.01}}),
+            ),
+            413,
+            "request_too_large",
+            None,
+        ),
+        (
+            "wavelengths empty",
+            with("/wavelengths_nm", json!([])),
+            422,
+            "invalid_parameter",
+            Some("wavelengths_nm"),
+        ),
+        (
+            "wavelength negative",
+            with("/wavelengths_nm", json!([-5])),
+            422,
+            "invalid_parameter",
+            Some("wavelengths_nm[0]"),
+        ),
+        (
+            "wavelengths missing",
+            without("wavelengths_nm"),
+            422,
+            "invalid_parameter",
+            Some("wavelengths_nm"),
+        ),
+        (
+            "light type typo",
+            with("/light", json!({"type": "colimated"})),
+            422,
+            "invalid_parameter",
+            Some("light.type"),
+        ),
+        (
+            "range unordered",
+            with(
+                "/light",
+                json!({"type": "extended", "incidence_range_deg": [35, 25]}),
+            ),
+            422,
+            "invalid_parameter",
+            Some("light.incidence_range_deg"),
+        ),
+        (
+            "incidence outside range",
+            with(
+                "/light",
+                json!({"type": "extended", "incidence_range_deg": [40, 45]}),
+            ),
+            422,
+            "invalid_parameter",
+            Some("geometry[0].incidence_deg"),
+        ),
+        (
+            "weighting typo",
+            with(
+                "/light",
+                json!({"type": "extended", "incidence_range_deg": [25, 35], "weighting": "gauss"}),
+            ),
+            422,
+            "invalid_parameter",
+            Some("light.weighting"),
+        ),
+        (
+            "point radius ≥ distance",
+            with(
+                "/light",
+                json!({"type": "point", "distance": 10, "sample_radius": 10}),
+            ),
+            422,
+            "invalid_parameter",
+            Some("light.sample_radius"),
+        ),
+        (
+            "point distance 0",
+            with(
+                "/light",
+                json!({"type": "point", "distance": 0, "sample_radius": 0}),
+            ),
+            422,
+            "invalid_parameter",
+            Some("light.distance"),
+        ),
+        (
+            "model typo",
+            with("/model", json!("physics")),
+            422,
+            "invalid_parameter",
+            Some("model"),
+        ),
+        (
+            "tolerance 0",
+            with("/tolerance", json!(0)),
+            422,
+            "invalid_parameter",
+            Some("tolerance"),
+        ),
+        (
+            "precision fast",
+            with("/precision", json!("fast")),
+            422,
+            "invalid_parameter",
+            Some("precision"),
+        ),
+        (
+            "unknown top-level field",
+            with("/colour", json!(true)),
+            422,
+            "invalid_parameter",
+            Some("colour"),
+        ),
+        (
+            "body is an array",
+            json!([1, 2]),
+            422,
+            "invalid_parameter",
+            None,
+        ),
+    ];
+    for (case, body, status, code, field) in cases {
+        let (got_status, got) = s.post("/v1/brdf", &body).await;
+        assert_error(got_status, &got, status, code, field, case);
+    }
+
+    let (status, body) = s.post_raw("/v1/brdf", "{\"material\": ").await;
+    assert_error(status, &body, 400, "invalid_json", None, "truncated JSON");
+    let (status, body) = s.post_raw("/v1/brdf", "not json at all").await;
+    assert_error(status, &body, 400, "invalid_json", None, "garbage");
+    let (status, body) = s.post_raw("/v1/brdf", vec![0xffu8, 0xfe, 0x00]).await;
+    assert_error(status, &body, 400, "invalid_json", None, "binary");
+
+    let (status, body) = s.get("/v2/nothing").await;
+    assert_error(status, &body, 404, "not_found", None, "unknown route");
+    let r = s
+        .client
+        .delete(format!("{}/v1/brdf", s.base))
+        .send()
+        .await
+        .unwrap();
+    let status = r.status().as_u16();
+    let body: Value = r.json().await.unwrap();
+    assert_error(
+        status,
+        &body,
+        405,
+        "method_not_allowed",
+        None,
+        "wrong method",
+    );
+
+    assert_eq!(s.get("/healthz").await, (200, json!({"status": "ok"})));
+}
+
+#[tokio::test]
+async fn oversized_bodies_and_work_are_refused_up_front() {
+    let limits = Limits {
+        max_body_bytes: 1000,
+        max_work: 1e6,
+        ..Limits::default()
+    };
+    let s = start_with(limits).await;
+    let big = format!("{{\"pad\": \"{}\"}}", "x".repeat(5000));
+    let (status, body) = s.post_raw("/v1/brdf", big).await;
+    assert_error(status, &body, 413, "request_too_large", None, "body");
+    assert!(body["error"]["message"].as_str().unwrap().contains("1000"));
+
+    let heavy = json!({
+        "material": {"metal": "fe"}, "roughness": {"m": 0.001},
+        "light": {"type": "extended", "incidence_range_deg": [10, 50], "azimuth_range_deg": [-20, 20], "method": "exact"},
+        "geometry": {"incidence_deg": 30, "observation_deg": {"start": 0, "stop": 90, "step": 1}},
+        "wavelengths_nm": {"start": 380, "stop": 780, "step": 5}
+    });
+    let (status, body) = s.post("/v1/brdf", &heavy).await;
+    assert_error(status, &body, 413, "request_too_large", None, "work");
+    assert!(body["error"]["message"].as_str().unwrap().contains("1.0e6"));
+}
+
+#[tokio::test]
+async fn a_computation_over_the_time_limit_is_cancelled_with_503() {
+    let limits = Limits {
+        timeout_s: 0.05,
+        ..Limits::default()
+    };
+    let s = start_with(limits).await;
+    let heavy = json!({
+        "material": {"metal": "fe"}, "roughness": {"m": 0.1},
+        "light": {"type": "point", "distance": 100, "sample_radius": 30},
+        "geometry": {"incidence_deg": 30, "observation_deg": {"start": 0, "stop": 89, "step": 1}},
+        "wavelengths_nm": {"start": 380, "stop": 780, "step": 10}
+    });
+    let (status, body) = s.post("/v1/brdf", &heavy).await;
+    assert_error(status, &body, 503, "timeout", None, "timeout");
+    assert_eq!(s.get("/healthz").await, (200, json!({"status": "ok"})));
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn healthz_answers_while_a_heavy_scan_computes() {
+    let s = start().await;
+    let heavy = json!({
+        "material": {"metal": "fe"}, "roughness": {"m": 0.1},
+        "light": {"type": "point", "distance": 100, "sample_radius": 30},
+        "geometry": {"incidence_deg": 30, "observation_deg": {"start": 0, "stop": 88, "step": 2}},
+        "wavelengths_nm": {"start": 380, "stop": 780, "step": 10}
+    });
+    let client = s.client.clone();
+    let url = format!("{}/v1/brdf", s.base);
+    let big = tokio::spawn(async move {
+        client
+            .post(url)
+            .body(heavy.to_string())
+            .send()
+            .await
+            .unwrap()
+            .status()
+    });
+    tokio::time::sleep(Duration::from_millis(100)).await;
+    for _ in 0..5 {
+        assert_eq!(s.get("/healthz").await.0, 200);
+    }
+    assert!(
+        !big.is_finished(),
+        "the heavy request should still be computing"
+    );
+    assert_eq!(big.await.unwrap().as_u16(), 200);
+}
+
+#[tokio::test]
+async fn eval_cli_answers_like_the_endpoint_and_fails_like_it() {
+    use std::io::Write;
+    use std::process::{Command, Stdio};
+    let run = |body: String| {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_glint"))
+            .args(["eval", "brdf"])
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        child
+            .stdin
+            .take()
+            .unwrap()
+            .write_all(body.as_bytes())
+            .unwrap();
+        let out = child.wait_with_output().unwrap();
+        let json: Value = serde_json::from_slice(&out.stdout).unwrap();
+        (out.status.success(), json)
+    };
+    let s = start().await;
+    let (ok, cli) = run(paper_case().to_string());
+    assert!(ok);
+    let (_, http) = s.post("/v1/brdf", &paper_case()).await;
+    assert_eq!(cli["results"], http["results"]);
+    let (ok, cli) = run("{\"material\": {\"metal\": \"xx\"}}".into());
+    assert!(!ok);
+    assert_eq!(cli["error"]["code"], "unknown_metal");
+}
