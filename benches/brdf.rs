@@ -1,1 +1,193 @@
-fn main() {}
+//! Criterion benchmarks, grouped by physics module, on fixed inputs so the
+//! figures are comparable over time (MODEL.md's paper case: m = 0.03,
+//! n_v = 1.5, 2.29 + 3.37i, ψ_c = 17°/44°/63°). Results: BENCHMARKS.md.
+//!
+//! Run: `cargo bench --bench brdf` (or `-- <group>` for one group).
+
+use std::hint::black_box;
+use std::sync::atomic::AtomicBool;
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use glint::api::{app, AppState, Limits};
+use glint::model::fresnel::{fresnel, FresnelIndex};
+use glint::model::light::evaluate;
+use glint::model::{
+    lobe, ExtendedMethod, Geometry, IndexSamples, Light, Model, Pair, QuadratureLimits, Roughness,
+    SpectralTerms, Surface, Varnish, VarnishIndex, Weighting,
+};
+use glint::spectral::Database;
+
+fn paper_surface() -> Surface {
+    Surface {
+        roughness: Roughness::isotropic(0.03),
+        varnish: Some(Varnish {
+            index: VarnishIndex::Constant(1.5),
+        }),
+        model: Model::Paper,
+    }
+}
+
+fn constant_index(n: f64, k: f64, count: usize) -> IndexSamples {
+    let wavelengths_nm: Vec<f64> = (0..count).map(|i| 380.0 + 5.0 * i as f64).collect();
+    IndexSamples {
+        n: vec![n; count],
+        kappa: vec![k; count],
+        wavelengths_nm,
+    }
+}
+
+/// A fixed pseudo-random set of geometries (xorshift), uniform in angles.
+fn geometries(count: usize) -> Vec<Pair> {
+    let mut state = 0x9E37_79B9_7F4A_7C15u64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    (0..count)
+        .map(|_| Pair::in_plane_deg(90.0 * next(), 90.0 * next(), 360.0 * next() - 180.0))
+        .collect()
+}
+
+fn fresnel_bench(c: &mut Criterion) {
+    let mut g = c.benchmark_group("fresnel");
+    let idx = FresnelIndex::new(2.29, 3.37);
+    g.bench_function("conductor", |b| b.iter(|| fresnel(black_box(0.7), black_box(idx))));
+    g.finish();
+}
+
+fn microfacet_bench(c: &mut Criterion) {
+    let mut g = c.benchmark_group("microfacet");
+    let pairs = geometries(1024);
+    let iso = Roughness::isotropic(0.2);
+    let aniso = Roughness::anisotropic(0.2, 0.3, 0.0);
+    g.throughput(Throughput::Elements(pairs.len() as u64));
+    g.bench_function("lobe_isotropic_bare", |b| {
+        b.iter(|| pairs.iter().filter_map(|p| lobe(p, &iso, Model::Physical, None)).count())
+    });
+    g.bench_function("lobe_anisotropic_bare", |b| {
+        b.iter(|| pairs.iter().filter_map(|p| lobe(p, &aniso, Model::Physical, None)).count())
+    });
+    g.bench_function("lobe_isotropic_varnished", |b| {
+        b.iter(|| pairs.iter().filter_map(|p| lobe(p, &iso, Model::Physical, Some(1.5))).count())
+    });
+    g.finish();
+}
+
+/// The `glint bench` scene: bare metal n = 0.2, κ = 3.0, m∥ = 0.2, m⊥ = 0.3.
+fn brdf_bench(c: &mut Criterion) {
+    let surface = Surface {
+        roughness: Roughness::anisotropic(0.2, 0.3, 0.0),
+        varnish: None,
+        model: Model::Physical,
+    };
+    let pairs = geometries(1024);
+    for (name, count) in [("brdf_single_lambda", 1usize), ("brdf_full_spectrum_81", 81)] {
+        let terms = SpectralTerms::new(&constant_index(0.2, 3.0, count), None);
+        let mut out = vec![0.0; count];
+        let mut g = c.benchmark_group(name);
+        g.throughput(Throughput::Elements((pairs.len() * count) as u64));
+        g.bench_function("anisotropic_bare_physical", |b| {
+            b.iter(|| {
+                for p in &pairs {
+                    terms.accumulate(p, &surface.roughness, surface.model, 1.0, &mut out);
+                }
+                black_box(&out);
+            })
+        });
+        g.finish();
+    }
+}
+
+fn light_bench(c: &mut Criterion) {
+    let surface = paper_surface();
+    let terms = SpectralTerms::new(&constant_index(2.29, 3.37, 1), surface.varnish.as_ref());
+    let limits = QuadratureLimits::default();
+    let cases = [(17.0, [14.2, 19.8]), (44.0, [43.4, 44.7]), (63.0, [62.8, 63.2])];
+    let mut g = c.benchmark_group("extended_light");
+    for method in [ExtendedMethod::Shift, ExtendedMethod::Exact] {
+        for (psi_c, range) in cases {
+            let light = Light::Extended {
+                incidence_range_deg: range,
+                azimuth_range_deg: [0.0, 0.0],
+                weighting: Weighting::Uniform,
+                method,
+            };
+            // The lobe's peak region, where the integrand varies fastest.
+            let geo = Geometry {
+                incidence_deg: psi_c,
+                observation_deg: psi_c + 0.5,
+                azimuth_deg: 0.0,
+            };
+            let mut out = [0.0];
+            g.bench_function(format!("{method:?}/psi_{psi_c}"), |b| {
+                b.iter(|| evaluate(&light, &geo, &surface, &terms, 1e-4, &limits, &mut out))
+            });
+        }
+    }
+    g.finish();
+
+    let mut g = c.benchmark_group("point_source");
+    for (psi_c, radius) in [(17.0, 20.0), (44.0, 5.0), (63.0, 2.0)] {
+        let light = Light::Point {
+            distance: 500.0,
+            sample_radius: radius,
+        };
+        let geo = Geometry {
+            incidence_deg: psi_c,
+            observation_deg: psi_c + 0.5,
+            azimuth_deg: 0.0,
+        };
+        let mut out = [0.0];
+        g.bench_function(format!("psi_{psi_c}_radius_{radius}"), |b| {
+            b.iter(|| evaluate(&light, &geo, &surface, &terms, 1e-4, &limits, &mut out))
+        });
+    }
+    g.finish();
+}
+
+/// A 181-angle × 41-wavelength /v1/brdf scan end to end: body parsing,
+/// validation, table interpolation, the engine and JSON, through the router.
+fn http_scan_bench(c: &mut Criterion) {
+    use tower::ServiceExt;
+    let body = serde_json::json!({
+        "material": {"metal": "fe"},
+        "roughness": {"m_parallel": 0.1, "m_perpendicular": 0.2},
+        "varnish": {"index": 1.5},
+        "geometry": {"incidence_deg": 45, "observation_deg": {"start": 0, "stop": 90, "step": 0.5}},
+        "wavelengths_nm": {"start": 380, "stop": 780, "step": 10}
+    })
+    .to_string();
+    let runtime = tokio::runtime::Runtime::new().unwrap();
+    let router = app(AppState::new(Database::embedded(), Limits::default()));
+    let mut g = c.benchmark_group("http");
+    g.throughput(Throughput::Elements(181 * 41));
+    g.bench_function("brdf_scan_181x41", |b| {
+        b.iter(|| {
+            runtime.block_on(async {
+                let request = axum::http::Request::post("/v1/brdf")
+                    .body(axum::body::Body::from(body.clone()))
+                    .unwrap();
+                let response = router.clone().oneshot(request).await.unwrap();
+                assert_eq!(response.status(), 200);
+                axum::body::to_bytes(response.into_body(), usize::MAX).await.unwrap()
+            })
+        })
+    });
+    let db = Database::embedded();
+    g.bench_function("brdf_scan_181x41_no_http", |b| {
+        b.iter(|| glint::api::response::brdf_json(body.as_bytes(), &db, &Limits::default(), &AtomicBool::new(false)).unwrap())
+    });
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    fresnel_bench,
+    microfacet_bench,
+    brdf_bench,
+    light_bench,
+    http_scan_bench
+);
+criterion_main!(benches);
