@@ -538,11 +538,19 @@ fn xml_escape(text: &str) -> String {
         .replace('>', "&gt;")
 }
 
+/// Caption lines under the panels.
+const CAPTION: [&str; 2] = [
+    "Cook–Torrance: bare iron, collimated light, model \"paper\". Extended model: iron under the n_v = 1.5 varnish, \
+     source over the incidence range, uniform weighting, shift method (Eq. 31), tolerance 1e-6.",
+    "Model predictions only: the paper's measured curves (its Figure 6, fat lines) are not available. \
+     The varnish's own mirror reflection (a Dirac peak of weight R_s) is not part of the BRDF and is not drawn.",
+];
+
 fn to_svg(panels: &[Panel]) -> String {
     let rows = CURVES.len() + 2;
     let legend_bottom = PLOT_TOP + PLOT_HEIGHT + 62.0 + LEGEND_LINE * rows as f64;
     let width = PANEL_WIDTH * panels.len() as f64 + 20.0;
-    let height = legend_bottom + 44.0;
+    let height = legend_bottom + 22.0 + 17.0 * CAPTION.len() as f64;
     let mut svg = String::new();
     writeln!(
         svg,
@@ -557,8 +565,16 @@ fn to_svg(panels: &[Panel]) -> String {
         "middle",
         "font-size=\"17\" font-weight=\"bold\"",
         &format!(
-            "In-plane BRDF of varnished iron, m = {M}, N = {METAL_N} + {METAL_KAPPA}i ({WAVELENGTH_NM} nm), n_v = {N_V} — each curve normalised to its own peak"
+            "In-plane BRDF, m = {M}, iron N = {METAL_N} + {METAL_KAPPA}i ({WAVELENGTH_NM} nm), varnish n_v = {N_V}"
         ),
+    );
+    text_at(
+        &mut svg,
+        width / 2.0,
+        46.0,
+        "middle",
+        "font-size=\"13\" fill=\"#444\"",
+        "Linear axis, each curve normalised to its own peak; the peak values (1/sr) and positions are in the legends.",
     );
 
     for (k, (case, panel)) in CASES.iter().zip(panels).enumerate() {
@@ -577,7 +593,11 @@ fn to_svg(panels: &[Panel]) -> String {
             &format!("ψc = {}°, source {psi1}–{psi2}°", case.psi_c_deg),
         );
         plot.band(&mut svg, psi1, psi2, "#efe6c8");
-        plot.axes(&mut svg, "observation angle θ (°)", "BRDF / peak BRDF");
+        plot.axes(
+            &mut svg,
+            "observation angle θ (°)",
+            "BRDF (1/sr) ÷ its peak",
+        );
         plot.vline(
             &mut svg,
             case.psi_c_deg,
@@ -590,7 +610,7 @@ fn to_svg(panels: &[Panel]) -> String {
             plot.polyline(&mut svg, theta, &normalised, spec.colour, spec.dash);
             legend.push((
                 format!(
-                    "{} (peak {:.3} 1/sr at {:.1}°)",
+                    "{}: peak {:.2} 1/sr at {:.1}°",
                     spec.label, series[peak], theta[peak]
                 ),
                 spec.colour,
@@ -603,23 +623,23 @@ fn to_svg(panels: &[Panel]) -> String {
             "2 3",
         ));
         legend.push((
-            format!("mirror directions of the source rays, {psi1}–{psi2}°"),
+            "mirror directions of the source's rays".to_string(),
             "#e6d7a3",
             "",
         ));
         plot.legend(&mut svg, &legend);
     }
 
-    text_at(
-        &mut svg,
-        width / 2.0,
-        height - 16.0,
-        "middle",
-        "font-size=\"12\" fill=\"#444\"",
-        "Model predictions only: the paper's measured curves (Figure 6, fat lines) are not available. \
-         Extended source: uniform weighting, shift method (Eq. 31), tolerance 1e-6. \
-         The varnish's own mirror reflection (a Dirac peak) is not part of the BRDF and is not drawn.",
-    );
+    for (i, caption) in CAPTION.iter().enumerate() {
+        text_at(
+            &mut svg,
+            width / 2.0,
+            legend_bottom + 14.0 + 17.0 * i as f64,
+            "middle",
+            "font-size=\"12\" fill=\"#444\"",
+            caption,
+        );
+    }
     svg.push_str("</svg>\n");
     svg
 }
