@@ -53,7 +53,9 @@ fn geometries(count: usize) -> Vec<Pair> {
 fn fresnel_bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("fresnel");
     let idx = FresnelIndex::new(2.29, 3.37);
-    g.bench_function("conductor", |b| b.iter(|| fresnel(black_box(0.7), black_box(idx))));
+    g.bench_function("conductor", |b| {
+        b.iter(|| fresnel(black_box(0.7), black_box(idx)))
+    });
     g.finish();
 }
 
@@ -64,13 +66,28 @@ fn microfacet_bench(c: &mut Criterion) {
     let aniso = Roughness::anisotropic(0.2, 0.3, 0.0);
     g.throughput(Throughput::Elements(pairs.len() as u64));
     g.bench_function("lobe_isotropic_bare", |b| {
-        b.iter(|| pairs.iter().filter_map(|p| lobe(p, &iso, Model::Physical, None)).count())
+        b.iter(|| {
+            pairs
+                .iter()
+                .filter_map(|p| lobe(p, &iso, Model::Physical, None))
+                .count()
+        })
     });
     g.bench_function("lobe_anisotropic_bare", |b| {
-        b.iter(|| pairs.iter().filter_map(|p| lobe(p, &aniso, Model::Physical, None)).count())
+        b.iter(|| {
+            pairs
+                .iter()
+                .filter_map(|p| lobe(p, &aniso, Model::Physical, None))
+                .count()
+        })
     });
     g.bench_function("lobe_isotropic_varnished", |b| {
-        b.iter(|| pairs.iter().filter_map(|p| lobe(p, &iso, Model::Physical, Some(1.5))).count())
+        b.iter(|| {
+            pairs
+                .iter()
+                .filter_map(|p| lobe(p, &iso, Model::Physical, Some(1.5)))
+                .count()
+        })
     });
     g.finish();
 }
@@ -83,7 +100,10 @@ fn brdf_bench(c: &mut Criterion) {
         model: Model::Physical,
     };
     let pairs = geometries(1024);
-    for (name, count) in [("brdf_single_lambda", 1usize), ("brdf_full_spectrum_81", 81)] {
+    for (name, count) in [
+        ("brdf_single_lambda", 1usize),
+        ("brdf_full_spectrum_81", 81),
+    ] {
         let terms = SpectralTerms::new(&constant_index(0.2, 3.0, count), None);
         let mut out = vec![0.0; count];
         let mut g = c.benchmark_group(name);
@@ -104,7 +124,11 @@ fn light_bench(c: &mut Criterion) {
     let surface = paper_surface();
     let terms = SpectralTerms::new(&constant_index(2.29, 3.37, 1), surface.varnish.as_ref());
     let limits = QuadratureLimits::default();
-    let cases = [(17.0, [14.2, 19.8]), (44.0, [43.4, 44.7]), (63.0, [62.8, 63.2])];
+    let cases = [
+        (17.0, [14.2, 19.8]),
+        (44.0, [43.4, 44.7]),
+        (63.0, [62.8, 63.2]),
+    ];
     let mut g = c.benchmark_group("extended_light");
     for method in [ExtendedMethod::Shift, ExtendedMethod::Exact] {
         for (psi_c, range) in cases {
@@ -171,13 +195,23 @@ fn http_scan_bench(c: &mut Criterion) {
                     .unwrap();
                 let response = router.clone().oneshot(request).await.unwrap();
                 assert_eq!(response.status(), 200);
-                axum::body::to_bytes(response.into_body(), usize::MAX).await.unwrap()
+                axum::body::to_bytes(response.into_body(), usize::MAX)
+                    .await
+                    .unwrap()
             })
         })
     });
     let db = Database::embedded();
     g.bench_function("brdf_scan_181x41_no_http", |b| {
-        b.iter(|| glint::api::response::brdf_json(body.as_bytes(), &db, &Limits::default(), &AtomicBool::new(false)).unwrap())
+        b.iter(|| {
+            glint::api::response::brdf_json(
+                body.as_bytes(),
+                &db,
+                &Limits::default(),
+                &AtomicBool::new(false),
+            )
+            .unwrap()
+        })
     });
     g.finish();
 }

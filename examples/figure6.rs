@@ -335,10 +335,14 @@ fn to_csv(panels: &[Panel]) -> String {
 const FONT: &str = "DejaVu Sans, Helvetica, Arial, sans-serif";
 const PANEL_WIDTH: f64 = 440.0;
 const PLOT_LEFT: f64 = 62.0;
-const PLOT_TOP: f64 = 74.0;
+const PLOT_TOP: f64 = 86.0;
 const PLOT_WIDTH: f64 = 356.0;
 const PLOT_HEIGHT: f64 = 250.0;
 const LEGEND_LINE: f64 = 17.0;
+/// Fill of the band of the source rays' mirror directions.
+const BAND_COLOUR: &str = "#eee3bd";
+/// The mirror direction θ = ψ_c.
+const MIRROR_COLOUR: &str = "#555";
 
 /// A linear data → canvas mapping over one rectangular plot area.
 struct Plot {
@@ -455,41 +459,39 @@ impl Plot {
         line(svg, self.x(x), self.top, self.x(x), self.bottom(), style);
     }
 
-    /// The curve through (`xs`, `ys`), clipped to the plot area.
-    fn polyline(&self, svg: &mut String, xs: &[f64], ys: &[f64], colour: &str, dash: &str) {
+    /// The curve through (`xs`, `ys`), drawn with `style` (see [`stroke`]).
+    fn polyline(&self, svg: &mut String, xs: &[f64], ys: &[f64], style: &str) {
         let points: Vec<String> = xs
             .iter()
             .zip(ys)
             .map(|(&x, &y)| format!("{:.2},{:.2}", self.x(x), self.y(y)))
             .collect();
-        let dash = if dash.is_empty() {
-            String::new()
-        } else {
-            format!(r#" stroke-dasharray="{dash}""#)
-        };
         writeln!(
             svg,
-            r#"<polyline fill="none" stroke="{colour}" stroke-width="1.8" stroke-linejoin="round"{dash} points="{}"/>"#,
+            r#"<polyline fill="none" stroke-linejoin="round" {style} points="{}"/>"#,
             points.join(" ")
         )
         .unwrap();
     }
 
-    /// Legend rows below the axis label: a line sample and its text each.
-    fn legend(&self, svg: &mut String, rows: &[(String, &str, &str)]) {
+    /// Legend rows below the axis label: (text, line style) each.
+    fn legend(&self, svg: &mut String, rows: &[(String, String)]) {
         let mut y = self.bottom() + 62.0;
-        for (text, stroke, dash) in rows {
-            let dash = if dash.is_empty() {
-                String::new()
-            } else {
-                format!(r#" stroke-dasharray="{dash}""#)
-            };
-            let style = format!(r#"stroke="{stroke}" stroke-width="2.2"{dash}"#);
-            line(svg, self.left, y - 4.0, self.left + 28.0, y - 4.0, &style);
+        for (text, style) in rows {
+            line(svg, self.left, y - 4.0, self.left + 28.0, y - 4.0, style);
             text_at(svg, self.left + 36.0, y, "start", "font-size=\"12\"", text);
             y += LEGEND_LINE;
         }
     }
+}
+
+/// SVG stroke attributes: colour, width and a dash pattern (empty for solid).
+fn stroke(colour: &str, width: f64, dash: &str) -> String {
+    let mut style = format!(r#"stroke="{colour}" stroke-width="{width}""#);
+    if !dash.is_empty() {
+        write!(style, r#" stroke-dasharray="{dash}""#).unwrap();
+    }
+    style
 }
 
 /// Tick positions: multiples of a 1-2-5 step giving at most `max` ticks.
@@ -539,9 +541,11 @@ fn xml_escape(text: &str) -> String {
 }
 
 /// Caption lines under the panels.
-const CAPTION: [&str; 2] = [
+const CAPTION: [&str; 3] = [
     "Cook–Torrance: bare iron, collimated light, model \"paper\". Extended model: iron under the n_v = 1.5 varnish, \
      source over the incidence range, uniform weighting, shift method (Eq. 31), tolerance 1e-6.",
+    "At ψc = 63° the paper variant levels off at about a quarter of its peak towards grazing (Eq. 26 keeps the air cosines); \
+     its last point, 89.9°, drops because the shift method counts rays shifted past 90° as 0.",
     "Model predictions only: the paper's measured curves (its Figure 6, fat lines) are not available. \
      The varnish's own mirror reflection (a Dirac peak of weight R_s) is not part of the BRDF and is not drawn.",
 ];
@@ -571,7 +575,7 @@ fn to_svg(panels: &[Panel]) -> String {
     text_at(
         &mut svg,
         width / 2.0,
-        46.0,
+        52.0,
         "middle",
         "font-size=\"13\" fill=\"#444\"",
         "Linear axis, each curve normalised to its own peak; the peak values (1/sr) and positions are in the legends.",
@@ -592,40 +596,39 @@ fn to_svg(panels: &[Panel]) -> String {
             &mut svg,
             &format!("ψc = {}°, source {psi1}–{psi2}°", case.psi_c_deg),
         );
-        plot.band(&mut svg, psi1, psi2, "#efe6c8");
+        plot.band(&mut svg, psi1, psi2, BAND_COLOUR);
         plot.axes(
             &mut svg,
             "observation angle θ (°)",
             "BRDF (1/sr) ÷ its peak",
         );
-        plot.vline(
-            &mut svg,
-            case.psi_c_deg,
-            r##"stroke="#555" stroke-width="1" stroke-dasharray="2 3""##,
-        );
+        let mirror = stroke(MIRROR_COLOUR, 1.2, "2 3");
+        plot.vline(&mut svg, case.psi_c_deg, &mirror);
         let mut legend = Vec::new();
         for (spec, series) in CURVES.iter().zip(&panel.values) {
             let peak = argmax(series);
             let normalised: Vec<f64> = series.iter().map(|v| v / series[peak]).collect();
-            plot.polyline(&mut svg, theta, &normalised, spec.colour, spec.dash);
+            plot.polyline(
+                &mut svg,
+                theta,
+                &normalised,
+                &stroke(spec.colour, 1.8, spec.dash),
+            );
             legend.push((
                 format!(
                     "{}: peak {:.2} 1/sr at {:.1}°",
                     spec.label, series[peak], theta[peak]
                 ),
-                spec.colour,
-                spec.dash,
+                stroke(spec.colour, 2.2, spec.dash),
             ));
         }
         legend.push((
             format!("mirror direction θ = ψc = {}°", case.psi_c_deg),
-            "#555",
-            "2 3",
+            mirror,
         ));
         legend.push((
             "mirror directions of the source's rays".to_string(),
-            "#e6d7a3",
-            "",
+            stroke(BAND_COLOUR, 9.0, ""),
         ));
         plot.legend(&mut svg, &legend);
     }

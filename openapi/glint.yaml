@@ -159,7 +159,8 @@ paths:
         | values = geometries × wavelengths | 4 000 000 | 413 `request_too_large` |
         | work = Σ over geometries of the typical quadrature points × wavelengths | 2 × 10⁹ evaluations | 413 `request_too_large` |
         | quadrature budget per geometry | 2 000 Gauss–Kronrod (K15) panels for a 1-D integral; 120 panels per dimension for a 2-D integral | the integral stops, `plan.converged` is false |
-        | wall-clock time of one request | 60 s | 503 `timeout` |
+        | computing time of one request | 60 s | 413 `request_too_large` (the computation is cancelled) |
+        | waiting for a compute slot (all held by other requests) | 60 s | 503 `overloaded` |
 
         The typical number of quadrature points grows with the angular spread
         of the source relative to the width 2·m_min of the narrowest lobe:
@@ -332,7 +333,7 @@ paths:
         '500':
           $ref: '#/components/responses/Internal'
         '503':
-          $ref: '#/components/responses/Timeout'
+          $ref: '#/components/responses/Overloaded'
 
 components:
   responses:
@@ -422,16 +423,16 @@ components:
             error:
               code: not_found
               message: no route for GET /v2/brdf; see /openapi.yaml for the routes
-    Timeout:
-      description: '`timeout`: the computation exceeded the 60 s request time limit and was cancelled; ask for fewer geometries or wavelengths, or a looser tolerance.'
+    Overloaded:
+      description: '`overloaded`: every compute slot was held by other requests for the whole 60 s time limit; retry later. (A computation that itself runs past the limit is refused as 413 `request_too_large`.)'
       content:
         application/json:
           schema:
             $ref: '#/components/schemas/Error'
           example:
             error:
-              code: timeout
-              message: the computation exceeded the 60 s request time limit; ask for fewer geometries, wavelengths or a looser tolerance
+              code: overloaded
+              message: the server is busy with other computations and none finished within 60 s; retry later
     Internal:
       description: '`internal`: never expected (a bug); the detail is logged by the service, not returned.'
       content:
@@ -456,10 +457,10 @@ components:
         | `invalid_parameter` | 422 | a field is missing, unknown, of the wrong type or out of range |
         | `unknown_metal` | 404 on GET /v1/metals/{id}; 422 inside a request body | no metal has this id |
         | `wavelength_out_of_range` | 422 | a requested wavelength lies outside the metal's table (the message names its range) |
-        | `request_too_large` | 413 | body, geometries, wavelengths, values or work exceed the limits |
+        | `request_too_large` | 413 | body, geometries, wavelengths, values or work exceed the limits, or the computation ran past the time limit |
         | `not_found` | 404 | no such route |
         | `method_not_allowed` | 405 | the route does not accept this method |
-        | `timeout` | 503 | the computation exceeded the request time limit |
+        | `overloaded` | 503 | no compute slot was free within the time limit |
         | `internal` | 500 | an unexpected failure (logged) |
       required: [error]
       additionalProperties: false
@@ -480,7 +481,7 @@ components:
                 - request_too_large
                 - not_found
                 - method_not_allowed
-                - timeout
+                - overloaded
                 - internal
             message:
               type: string

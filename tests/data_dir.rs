@@ -21,8 +21,16 @@ fe,Iron (override),my set,none,proprietary,replaces the embedded fe\n";
 fn data_directory_adds_and_overrides_metals() {
     let dir = temp_dir("ok");
     std::fs::write(dir.join("index.csv"), INDEX).unwrap();
-    std::fs::write(dir.join("sn.csv"), "wavelength_nm,n,k\n380,1.0,4.0\n780,2.0,6.0\n").unwrap();
-    std::fs::write(dir.join("fe.csv"), "wavelength_nm,n,k\n400,2.0,3.0\n700,3.0,3.0\n").unwrap();
+    std::fs::write(
+        dir.join("sn.csv"),
+        "wavelength_nm,n,k\n380,1.0,4.0\n780,2.0,6.0\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("fe.csv"),
+        "wavelength_nm,n,k\n400,2.0,3.0\n700,3.0,3.0\n",
+    )
+    .unwrap();
     let db = load_database(Some(&dir)).unwrap();
     let sn = db.get("sn").unwrap();
     assert_eq!(sn.at(580.0).unwrap(), (1.5, 5.0));
@@ -40,8 +48,16 @@ fn data_directory_adds_and_overrides_metals() {
 fn a_bad_table_stops_the_server_with_file_and_line() {
     let dir = temp_dir("bad");
     std::fs::write(dir.join("index.csv"), INDEX).unwrap();
-    std::fs::write(dir.join("sn.csv"), "wavelength_nm,n,k\n380,1.0,4.0\n780,2.0,6.0\n").unwrap();
-    std::fs::write(dir.join("fe.csv"), "wavelength_nm,n,k\n400,2.0,3.0\n500,0,3.0\n700,3.0,3.0\n").unwrap();
+    std::fs::write(
+        dir.join("sn.csv"),
+        "wavelength_nm,n,k\n380,1.0,4.0\n780,2.0,6.0\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("fe.csv"),
+        "wavelength_nm,n,k\n400,2.0,3.0\n500,0,3.0\n700,3.0,3.0\n",
+    )
+    .unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_glint"))
         .args(["serve", "--bind", "127.0.0.1:0", "--data"])
         .arg(&dir)
@@ -49,7 +65,10 @@ fn a_bad_table_stops_the_server_with_file_and_line() {
         .unwrap();
     assert!(!out.status.success());
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("fe.csv, line 3: n must be finite and > 0"), "{stderr}");
+    assert!(
+        stderr.contains("fe.csv, line 3: n must be finite and > 0"),
+        "{stderr}"
+    );
 
     std::fs::remove_file(dir.join("sn.csv")).unwrap();
     let err = load_database(Some(&dir)).unwrap_err();

@@ -732,7 +732,7 @@ async fn oversized_bodies_and_work_are_refused_up_front() {
 }
 
 #[tokio::test]
-async fn a_computation_over_the_time_limit_is_cancelled_with_503() {
+async fn a_computation_over_the_time_limit_is_cancelled_with_413() {
     let limits = Limits {
         timeout_s: 0.05,
         ..Limits::default()
@@ -745,7 +745,11 @@ async fn a_computation_over_the_time_limit_is_cancelled_with_503() {
         "wavelengths_nm": {"start": 380, "stop": 780, "step": 10}
     });
     let (status, body) = s.post("/v1/brdf", &heavy).await;
-    assert_error(status, &body, 503, "timeout", None, "timeout");
+    assert_error(status, &body, 413, "request_too_large", None, "timeout");
+    assert!(body["error"]["message"]
+        .as_str()
+        .unwrap()
+        .contains("time limit"));
     assert_eq!(s.get("/healthz").await, (200, json!({"status": "ok"})));
 }
 

@@ -89,7 +89,10 @@ fn brdf(pair: &Pair, surface: &Surface, (n, k): (f64, f64)) -> f64 {
 /// Cases per property: 10⁴ in CI; `PROPTEST_CASES=100000 cargo test --release
 /// --test properties` for the long run.
 fn config() -> ProptestConfig {
-    let cases = std::env::var("PROPTEST_CASES").ok().and_then(|c| c.parse().ok()).unwrap_or(10_000);
+    let cases = std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|c| c.parse().ok())
+        .unwrap_or(10_000);
     ProptestConfig {
         cases,
         ..ProptestConfig::default()

@@ -22,12 +22,14 @@ pub struct ApiError {
 
 impl ApiError {
     /// 422 `invalid_parameter` for `field`.
+    /// An empty `field` means the body as a whole.
     pub fn invalid(field: impl Into<String>, message: impl Into<String>) -> Self {
+        let field = field.into();
         ApiError {
             status: StatusCode::UNPROCESSABLE_ENTITY,
             code: "invalid_parameter",
             message: message.into(),
-            field: Some(field.into()),
+            field: (!field.is_empty()).then_some(field),
         }
     }
 
@@ -61,13 +63,27 @@ impl ApiError {
         }
     }
 
-    /// 503 `timeout`: the request's computation exceeded the time limit.
+    /// 413 `request_too_large`: the request's computation exceeded the time
+    /// limit (it asked for more work than one request may take).
     pub fn timeout(seconds: f64) -> Self {
         ApiError {
-            status: StatusCode::SERVICE_UNAVAILABLE,
-            code: "timeout",
+            status: StatusCode::PAYLOAD_TOO_LARGE,
+            code: "request_too_large",
             message: format!(
-                "the computation exceeded the {seconds} s request time limit; ask for fewer geometries, wavelengths or a looser tolerance"
+                "the computation exceeded the {seconds} s request time limit and was cancelled; ask for fewer geometries or wavelengths, a looser tolerance or a narrower source"
+            ),
+            field: None,
+        }
+    }
+
+    /// 503 `overloaded`: no compute slot became free within the time limit
+    /// because other requests hold them all; retrying later helps.
+    pub fn overloaded(seconds: f64) -> Self {
+        ApiError {
+            status: StatusCode::SERVICE_UNAVAILABLE,
+            code: "overloaded",
+            message: format!(
+                "the server is busy with other computations and none finished within {seconds} s; retry later"
             ),
             field: None,
         }

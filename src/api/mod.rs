@@ -188,27 +188,28 @@ async fn compute<T: Send + 'static>(
     state: &AppState,
     work: impl FnOnce(&AtomicBool) -> Result<T, ApiError> + Send + 'static,
 ) -> Result<T, ApiError> {
-    let timeout = Duration::from_secs_f64(state.limits.timeout_s);
+    let limit_s = state.limits.timeout_s;
+    let timeout = Duration::from_secs_f64(limit_s);
+    let started = Instant::now();
+    // Waiting for a slot is the server's fault (others hold them): 503.
+    let _permit = match tokio::time::timeout(timeout, state.compute_slots.acquire()).await {
+        Ok(Ok(permit)) => permit,
+        Ok(Err(_)) => return Err(ApiError::internal()),
+        Err(_) => return Err(ApiError::overloaded(limit_s)),
+    };
     let cancel = Arc::new(AtomicBool::new(false));
     let flag = cancel.clone();
-    let run = async {
-        let _permit = state
-            .compute_slots
-            .acquire()
-            .await
-            .map_err(|_| ApiError::internal())?;
-        tokio::task::spawn_blocking(move || work(&flag))
-            .await
-            .map_err(|e| {
-                tracing::error!(cause = %e, "computation panicked");
-                ApiError::internal()
-            })?
-    };
-    match tokio::time::timeout(timeout, run).await {
-        Ok(result) => result,
+    let task = tokio::task::spawn_blocking(move || work(&flag));
+    // Computing past the limit is the request's size: 413, and the work stops.
+    match tokio::time::timeout(timeout.saturating_sub(started.elapsed()), task).await {
+        Ok(Ok(result)) => result,
+        Ok(Err(e)) => {
+            tracing::error!(cause = %e, "computation panicked");
+            Err(ApiError::internal())
+        }
         Err(_) => {
             cancel.store(true, Ordering::Relaxed);
-            Err(ApiError::timeout(state.limits.timeout_s))
+            Err(ApiError::timeout(limit_s))
         }
     }
 }
