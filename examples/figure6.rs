@@ -245,24 +245,19 @@ fn argmax(values: &[f64]) -> usize {
         .fold(0, |best, (i, &v)| if v > values[best] { i } else { best })
 }
 
-/// Full width at half maximum by linear interpolation, degrees.
+/// Full width at half maximum, the crossings interpolated linearly between
+/// grid points; NaN when the curve does not fall to half within the window.
 fn fwhm(theta_deg: &[f64], values: &[f64]) -> f64 {
     let peak = argmax(values);
     let half = 0.5 * values[peak];
-    let crossing = |range: &mut dyn Iterator<Item = usize>, step: isize| {
-        for i in range {
-            let j = (i as isize + step) as usize;
-            if values[j] < half {
-                let t = (values[i] - half) / (values[i] - values[j]);
-                return Some(theta_deg[i] + t * (theta_deg[j] - theta_deg[i]));
-            }
-        }
-        None
+    let crossing = |inside: usize, outside: usize| {
+        let t = (values[inside] - half) / (values[inside] - values[outside]);
+        theta_deg[inside] + t * (theta_deg[outside] - theta_deg[inside])
     };
-    let left = crossing(&mut (1..=peak).rev(), -1);
-    let right = crossing(&mut (peak..values.len() - 1), 1);
+    let left = (0..peak).rev().find(|&j| values[j] < half);
+    let right = (peak + 1..values.len()).find(|&j| values[j] < half);
     match (left, right) {
-        (Some(l), Some(r)) => r - l,
+        (Some(l), Some(r)) => crossing(r - 1, r) - crossing(l + 1, l),
         _ => f64::NAN,
     }
 }
