@@ -20,6 +20,7 @@
 
 pub mod api;
 pub mod cli;
+pub mod color;
 pub mod engine;
 pub mod model;
 pub mod spectral;

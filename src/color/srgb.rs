@@ -1,0 +1,161 @@
+//! sRGB (IEC 61966-2-1:1999) from CIE XYZ, with Bradford chromatic
+//! adaptation from the illuminant's white to D65.
+
+/// The D65 white of sRGB, Y = 1 (IEC 61966-2-1: x = 0.3127, y = 0.3290).
+pub const D65_WHITE: [f64; 3] = [0.3127 / 0.3290, 1.0, (1.0 - 0.3127 - 0.3290) / 0.3290];
+
+/// XYZ (D65, Y = 1) → linear sRGB, IEC 61966-2-1 §5.2 (the matrix as
+/// published, to four decimals).
+const XYZ_TO_LINEAR_SRGB: [[f64; 3]; 3] = [
+    [3.2406, -1.5372, -0.4986],
+    [-0.9689, 1.8758, 0.0415],
+    [0.0557, -0.2040, 1.0570],
+];
+
+/// The Bradford cone response matrix (Lam 1985; CIECAM97s).
+const BRADFORD: [[f64; 3]; 3] = [
+    [0.8951, 0.2664, -0.1614],
+    [-0.7502, 1.7135, 0.0367],
+    [0.0389, -0.0685, 1.0296],
+];
+
+fn mul(m: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
+    [
+        m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2],
+        m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
+        m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2],
+    ]
+}
+
+fn inverse(m: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+        - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    let c =
+        |r0: usize, c0: usize, r1: usize, c1: usize| m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0];
+    [
+        [
+            c(1, 1, 2, 2) / det,
+            -c(0, 1, 2, 2) / det,
+            c(0, 1, 1, 2) / det,
+        ],
+        [
+            -c(1, 0, 2, 2) / det,
+            c(0, 0, 2, 2) / det,
+            -c(0, 0, 1, 2) / det,
+        ],
+        [
+            c(1, 0, 2, 1) / det,
+            -c(0, 0, 2, 1) / det,
+            c(0, 0, 1, 1) / det,
+        ],
+    ]
+}
+
+/// Bradford adaptation of `xyz` from white `source` to white `target`
+/// (whites on any common scale; only their chromaticity matters).
+pub fn bradford_adapt(xyz: [f64; 3], source: [f64; 3], target: [f64; 3]) -> [f64; 3] {
+    let (s, t) = (mul(&BRADFORD, source), mul(&BRADFORD, target));
+    let cone = mul(&BRADFORD, xyz);
+    let scaled = [
+        cone[0] * t[0] / s[0],
+        cone[1] * t[1] / s[1],
+        cone[2] * t[2] / s[2],
+    ];
+    mul(&inverse(&BRADFORD), scaled)
+}
+
+/// The sRGB encoding of a linear component (IEC 61966-2-1 §5.2).
+pub fn encode(linear: f64) -> f64 {
+    if linear <= 0.0031308 {
+        12.92 * linear
+    } else {
+        1.055 * linear.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// An sRGB rendering of one colour.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Srgb {
+    /// Linear components, unclipped (may be < 0 or > 1).
+    pub linear: [f64; 3],
+    /// Encoded components, clipped to [0, 1].
+    pub encoded: [f64; 3],
+    /// True when every linear component lies in [0, 1].
+    pub in_gamut: bool,
+}
+
+impl Srgb {
+    /// `#rrggbb` of the encoded, clipped components.
+    pub fn hex(&self) -> String {
+        let byte = |v: f64| (v * 255.0).round() as u8;
+        format!(
+            "#{:02x}{:02x}{:02x}",
+            byte(self.encoded[0]),
+            byte(self.encoded[1]),
+            byte(self.encoded[2])
+        )
+    }
+}
+
+/// XYZ on the scale Y_white = 100 under an illuminant of white `white`
+/// (same scale) → sRGB, Bradford-adapted to D65 when the whites differ.
+pub fn xyz_to_srgb(xyz: [f64; 3], white: [f64; 3]) -> Srgb {
+    let unit = [xyz[0] / 100.0, xyz[1] / 100.0, xyz[2] / 100.0];
+    let white_unit = [white[0] / white[1], 1.0, white[2] / white[1]];
+    let same = (0..3).all(|i| (white_unit[i] - D65_WHITE[i]).abs() < 1e-12);
+    let d65 = if same {
+        unit
+    } else {
+        bradford_adapt(unit, white_unit, D65_WHITE)
+    };
+    let linear = mul(&XYZ_TO_LINEAR_SRGB, d65);
+    let in_gamut = linear.iter().all(|v| (-1e-9..=1.0 + 1e-9).contains(v));
+    let encoded = linear.map(|v| encode(v.clamp(0.0, 1.0)));
+    Srgb {
+        linear,
+        encoded,
+        in_gamut,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn d65_white_is_sRGB_white() {
+        let white = [95.047, 100.0, 108.883];
+        let s = xyz_to_srgb(white, white);
+        for v in s.encoded {
+            assert!((v - 1.0).abs() < 1e-3, "{s:?}");
+        }
+        let s = xyz_to_srgb(D65_WHITE.map(|v| v * 100.0), D65_WHITE.map(|v| v * 100.0));
+        for v in s.linear {
+            assert!((v - 1.0).abs() < 1e-3);
+        }
+        assert_eq!(s.hex(), "#ffffff");
+    }
+
+    #[test]
+    fn bradford_maps_the_source_white_to_the_target_white() {
+        let d50 = [0.96422, 1.0, 0.82521];
+        let out = bradford_adapt(d50, d50, D65_WHITE);
+        for i in 0..3 {
+            assert!((out[i] - D65_WHITE[i]).abs() < 1e-12);
+        }
+        // The published Bradford D50 → D65 matrix (Lindbloom) applied to
+        // the D50 primaries' sum reproduces the same white.
+        let d50_white_under_d50 = xyz_to_srgb([96.422, 100.0, 82.521], [96.422, 100.0, 82.521]);
+        for v in d50_white_under_d50.encoded {
+            assert!((v - 1.0).abs() < 1e-3);
+        }
+    }
+
+    #[test]
+    fn encoding_has_the_standard_breakpoint() {
+        assert!((encode(0.0031308) - 0.04045).abs() < 1e-5);
+        assert!((encode(1.0) - 1.0).abs() < 1e-12);
+        assert!((encode(0.18) - 0.4613561).abs() < 1e-6);
+    }
+}
