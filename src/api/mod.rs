@@ -3,8 +3,10 @@
 //! engine on a blocking thread, and serialise the result.
 //!
 //! Routes: `GET /healthz`, `GET /v1/metals`, `GET /v1/metals/{id}`,
-//! `POST /v1/brdf`, `GET /openapi.yaml`.
+//! `POST /v1/brdf`, `POST /v1/color`, `POST /v1/multiangle`,
+//! `POST /v1/difference`, `GET /openapi.yaml`.
 
+pub mod color;
 pub mod error;
 pub mod json;
 pub mod request;
@@ -16,7 +18,7 @@ use std::time::{Duration, Instant};
 
 use axum::body::{to_bytes, Body, Bytes};
 use axum::extract::{MatchedPath, Path, Request, State};
-use axum::http::{header, StatusCode};
+use axum::http::{header, HeaderMap, StatusCode, Uri};
 use axum::middleware::{self, Next};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post, MethodRouter};
@@ -57,12 +59,15 @@ impl AppState {
 /// Every route the service answers, as (method, path template). The router
 /// is built from this table, so it is also the list the OpenAPI document is
 /// checked against.
-pub const ROUTES: [(&str, &str); 5] = [
+pub const ROUTES: [(&str, &str); 8] = [
     ("GET", "/healthz"),
     ("GET", "/openapi.yaml"),
     ("GET", "/v1/metals"),
     ("GET", "/v1/metals/{id}"),
     ("POST", "/v1/brdf"),
+    ("POST", "/v1/color"),
+    ("POST", "/v1/multiangle"),
+    ("POST", "/v1/difference"),
 ];
 
 fn handler(method: &str, path: &str) -> MethodRouter<AppState> {
@@ -72,6 +77,9 @@ fn handler(method: &str, path: &str) -> MethodRouter<AppState> {
         ("GET", "/v1/metals") => get(list_metals),
         ("GET", "/v1/metals/{id}") => get(get_metal),
         ("POST", "/v1/brdf") => post(brdf),
+        ("POST", "/v1/color") => post(color),
+        ("POST", "/v1/multiangle") => post(multiangle),
+        ("POST", "/v1/difference") => post(difference),
         _ => unreachable!("ROUTES lists {method} {path} without a handler"),
     }
 }
@@ -223,4 +231,75 @@ async fn brdf(State(state): State<AppState>, body: Body) -> Result<Response, Api
     })
     .await?;
     Ok(([(header::CONTENT_TYPE, "application/json")], json).into_response())
+}
+
+/// The response format asked for: `?format=json|cgats` wins over `Accept`.
+fn negotiate(headers: &HeaderMap, uri: &Uri) -> Result<color::Format, ApiError> {
+    for pair in uri.query().unwrap_or("").split('&') {
+        if let Some(value) = pair.strip_prefix("format=") {
+            return match value {
+                "cgats" => Ok(color::Format::Cgats),
+                "json" => Ok(color::Format::Json),
+                other => Err(ApiError::invalid(
+                    "format",
+                    format!("unknown format '{other}'; allowed: json, cgats"),
+                )),
+            };
+        }
+    }
+    let accept = headers
+        .get(header::ACCEPT)
+        .and_then(|v| v.to_str().ok())
+        .unwrap_or("");
+    Ok(if accept.contains("application/x-cgats") {
+        color::Format::Cgats
+    } else {
+        color::Format::Json
+    })
+}
+
+fn formatted(body: Vec<u8>, format: color::Format) -> Response {
+    let content_type = match format {
+        color::Format::Json => "application/json",
+        color::Format::Cgats => "application/x-cgats; charset=utf-8",
+    };
+    ([(header::CONTENT_TYPE, content_type)], body).into_response()
+}
+
+async fn color(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    uri: Uri,
+    body: Body,
+) -> Result<Response, ApiError> {
+    let format = negotiate(&headers, &uri)?;
+    let bytes = read_body(body, state.limits.max_body_bytes).await?;
+    let (db, limits) = (state.db.clone(), state.limits);
+    let (out, format) = compute(&state, move |cancel| {
+        color::color_response(&bytes, &db, &limits, format, cancel)
+    })
+    .await?;
+    Ok(formatted(out, format))
+}
+
+async fn multiangle(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    uri: Uri,
+    body: Body,
+) -> Result<Response, ApiError> {
+    let format = negotiate(&headers, &uri)?;
+    let bytes = read_body(body, state.limits.max_body_bytes).await?;
+    let (db, limits) = (state.db.clone(), state.limits);
+    let (out, format) = compute(&state, move |cancel| {
+        color::multiangle_response(&bytes, &db, &limits, format, cancel)
+    })
+    .await?;
+    Ok(formatted(out, format))
+}
+
+async fn difference(State(state): State<AppState>, body: Body) -> Result<Response, ApiError> {
+    let bytes = read_body(body, state.limits.max_body_bytes).await?;
+    let out = compute(&state, move |_| color::difference_response(&bytes)).await?;
+    Ok(formatted(out, color::Format::Json))
 }

@@ -736,6 +736,19 @@ pub fn parse_brdf(
         )?,
         limits.max_wavelengths,
     )?;
+    build_job(&scene, geometries, &wavelengths, limits)
+}
+
+/// The engine job of `scene` at `geometries` × `wavelengths`, after the
+/// checks that need all three (source range against incidences, Cauchy
+/// varnish range, size and work limits) and the one interpolation of the
+/// metal's table onto the wavelengths.
+pub fn build_job(
+    scene: &Scene,
+    geometries: Vec<Geometry>,
+    wavelengths: &[f64],
+    limits: &Limits,
+) -> Result<BrdfRequest, ApiError> {
     check_light_geometry(&scene.light, &geometries)?;
     if let Some(v) = &scene.surface.varnish {
         if let Some(&l) = wavelengths
@@ -775,7 +788,7 @@ pub fn parse_brdf(
             limits.max_work
         )));
     }
-    let index = scene.material.sample(&wavelengths, "wavelengths_nm")?;
+    let index = scene.material.sample(wavelengths, "wavelengths_nm")?;
     let varnish_specular = scene.surface.varnish.map(|v| {
         let mut rs = Vec::with_capacity(samples);
         for g in &geometries {

@@ -1,0 +1,585 @@
+//! `POST /v1/color`, `POST /v1/multiangle` and `POST /v1/difference`
+//! (API.md): colour from the BRDF engine, as JSON or CGATS.17.
+
+use std::f64::consts::PI;
+use std::sync::atomic::AtomicBool;
+
+use serde::Serialize;
+use serde_json::{Map, Value};
+
+use super::error::ApiError;
+use super::json::{choice, in_range, kind, numbers, parse_body, Obj};
+use super::request::{
+    build_job, parse_geometry, parse_scene, parse_wavelengths, Limits, Scene, SCENE_KEYS,
+};
+use crate::color::cgats::{iso8601_utc, CgatsTable, CgatsValue};
+use crate::color::cie::{Observer, StandardIlluminant};
+use crate::color::cielab::{lab_to_lch, xyz_to_lab};
+use crate::color::difference::{delta_e_2000, delta_e_76};
+use crate::color::multiangle::{
+    flop_index, observation_of_aspecular, ASPECULAR_DEG, INCIDENCE_DEG,
+};
+use crate::color::srgb::xyz_to_srgb;
+use crate::color::tristimulus::{
+    astm_e308_weights, integrate_weights, Illuminant, Method, TristimulusWeights,
+};
+use crate::engine::Plan;
+use crate::model::Geometry;
+use crate::spectral::{arange, check_table, Database};
+
+/// The default colour grid (start, stop, step) in nm, chosen from the
+/// wavelength-step sweep in BENCHMARKS.md: the cheapest step whose worst
+/// ΔE00 against the 1 nm result stays below 0.05.
+pub const DEFAULT_COLOR_GRID: (f64, f64, f64) = (380.0, 780.0, 10.0);
+
+/// Response format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// application/json.
+    Json,
+    /// application/x-cgats (CGATS.17 text).
+    Cgats,
+}
+
+/// What the colour of a request is taken under.
+struct Viewing {
+    illuminant: Illuminant,
+    observer: Observer,
+    method: Method,
+    weights: TristimulusWeights,
+}
+
+fn parse_illuminant(v: Option<&Value>) -> Result<Illuminant, ApiError> {
+    let names: Vec<&'static str> = StandardIlluminant::ALL.iter().map(|(n, _)| *n).collect();
+    match v {
+        None => Ok(Illuminant::Standard(StandardIlluminant::D50)),
+        Some(v @ Value::String(_)) => {
+            let name = choice(v, "illuminant", &names)?;
+            Ok(Illuminant::Standard(StandardIlluminant::ALL.iter().find(|(n, _)| *n == name).unwrap().1))
+        }
+        Some(v @ Value::Object(_)) => {
+            let o = Obj::new(v, "illuminant")?;
+            o.only(&["wavelengths_nm", "values"])?;
+            let w = numbers(o.required("wavelengths_nm", "ascending wavelengths in nm")?, "illuminant.wavelengths_nm", "nm")?;
+            let s = numbers(o.required("values", "relative spectral power ≥ 0")?, "illuminant.values", "relative power")?;
+            if w.len() != s.len() || w.len() < 2 {
+                return Err(ApiError::invalid("illuminant", format!(
+                    "illuminant.wavelengths_nm and illuminant.values must have equal lengths of at least 2 (got {} and {})",
+                    w.len(),
+                    s.len()
+                )));
+            }
+            // Reuse the table check (ascending, finite) with the SPD as n > 0 stand-in.
+            let ones = vec![1.0; w.len()];
+            check_table(&w, &ones, &ones).map_err(|f| ApiError::invalid("illuminant.wavelengths_nm", format!("illuminant: {}", f.message)))?;
+            if let Some(i) = s.iter().position(|&x| x < 0.0) {
+                return Err(ApiError::invalid(format!("illuminant.values[{i}]"), "illuminant values must be ≥ 0"));
+            }
+            Ok(Illuminant::Custom {
+                wavelengths_nm: w,
+                values: s,
+            })
+        }
+        Some(other) => Err(ApiError::invalid(
+            "illuminant",
+            format!("illuminant must be one of {} or {{\"wavelengths_nm\": [...], \"values\": [...]}}, not {}", names.join(", "), kind(other)),
+        )),
+    }
+}
+
+fn parse_viewing(obj: &Obj, wavelengths: &[f64]) -> Result<Viewing, ApiError> {
+    let illuminant = parse_illuminant(obj.get("illuminant"))?;
+    let observer = match obj.opt_choice("observer", &["CIE1931_2", "CIE1964_10"])? {
+        Some("CIE1964_10") => Observer::Cie1964,
+        _ => Observer::Cie1931,
+    };
+    let method = match obj.opt_choice("method", &["integrate", "astm-e308"])? {
+        Some("astm-e308") => Method::AstmE308,
+        _ => Method::Integrate,
+    };
+    let weights = match method {
+        Method::Integrate => integrate_weights(wavelengths, &illuminant, observer),
+        Method::AstmE308 => astm_e308_weights(wavelengths, &illuminant, observer),
+    }
+    .map_err(|e| {
+        let field = match e {
+            crate::color::tristimulus::WeightsError::IlluminantRange(..)
+            | crate::color::tristimulus::WeightsError::Dark => "illuminant",
+            _ => "wavelengths_nm",
+        };
+        ApiError::invalid(field, e.to_string())
+    })?;
+    Ok(Viewing {
+        illuminant,
+        observer,
+        method,
+        weights,
+    })
+}
+
+fn color_wavelengths(obj: &Obj, limits: &Limits) -> Result<Vec<f64>, ApiError> {
+    match obj.get("wavelengths_nm") {
+        Some(v) => parse_wavelengths(v, limits.max_wavelengths),
+        None => {
+            let (a, b, s) = DEFAULT_COLOR_GRID;
+            Ok(arange(a, b, s))
+        }
+    }
+}
+
+/// The colour of one geometry.
+#[derive(Debug, Clone, Serialize)]
+struct ColorResult {
+    incidence_deg: f64,
+    observation_deg: f64,
+    azimuth_deg: f64,
+    xyz: [f64; 3],
+    lab: [f64; 3],
+    lch: [f64; 3],
+    srgb: [f64; 3],
+    srgb_hex: String,
+    srgb_linear: [f64; 3],
+    in_gamut: bool,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    radiance_factor: Option<Vec<f64>>,
+}
+
+/// Colours of `geometries` under `viewing`, evaluating only the wavelengths
+/// whose weights matter (all of them when the spectrum is asked for).
+fn colors(
+    scene: &Scene,
+    geometries: Vec<Geometry>,
+    viewing: &Viewing,
+    include_spectrum: bool,
+    limits: &Limits,
+    cancel: &AtomicBool,
+) -> Result<(Vec<ColorResult>, Plan, Vec<f64>), ApiError> {
+    let w = &viewing.weights;
+    let keep = if include_spectrum {
+        vec![true; w.wavelengths_nm.len()]
+    } else {
+        w.needed(0.1 * scene.tolerance)
+    };
+    let evaluated: Vec<f64> = w
+        .wavelengths_nm
+        .iter()
+        .zip(&keep)
+        .filter(|(_, k)| **k)
+        .map(|(l, _)| *l)
+        .collect();
+    let skipped: Vec<f64> = w
+        .wavelengths_nm
+        .iter()
+        .zip(&keep)
+        .filter(|(_, k)| !**k)
+        .map(|(l, _)| *l)
+        .collect();
+    let kept_weights = TristimulusWeights {
+        wavelengths_nm: evaluated.clone(),
+        weights: w
+            .weights
+            .iter()
+            .zip(&keep)
+            .filter(|(_, k)| **k)
+            .map(|(w, _)| *w)
+            .collect(),
+        white: w.white,
+    };
+    let request = build_job(scene, geometries, &evaluated, limits)?;
+    let output = request
+        .job
+        .run(cancel)
+        .map_err(|_| ApiError::timeout(limits.timeout_s))?;
+    let nl = evaluated.len();
+    let results = request
+        .job
+        .geometries
+        .iter()
+        .enumerate()
+        .map(|(i, g)| {
+            let beta: Vec<f64> = output.values[i * nl..(i + 1) * nl]
+                .iter()
+                .map(|v| PI * v)
+                .collect();
+            let xyz = kept_weights.xyz(&beta);
+            let lab = xyz_to_lab(xyz, w.white);
+            let srgb = xyz_to_srgb(xyz, w.white);
+            ColorResult {
+                incidence_deg: g.incidence_deg,
+                observation_deg: g.observation_deg,
+                azimuth_deg: g.azimuth_deg,
+                xyz,
+                lab,
+                lch: lab_to_lch(lab),
+                srgb: srgb.encoded,
+                srgb_hex: srgb.hex(),
+                srgb_linear: srgb.linear,
+                in_gamut: srgb.in_gamut,
+                radiance_factor: include_spectrum.then_some(beta),
+            }
+        })
+        .collect();
+    Ok((results, output.plan, skipped))
+}
+
+fn viewing_json(v: &Viewing) -> Value {
+    serde_json::json!({
+        "illuminant": v.illuminant.name(),
+        "observer": v.observer.as_str(),
+        "method": match v.method { Method::Integrate => "integrate", Method::AstmE308 => "astm-e308" },
+        "white_xyz": v.weights.white,
+        "wavelengths_nm": v.weights.wavelengths_nm,
+    })
+}
+
+fn plan_json(plan: &Plan, skipped: &[f64]) -> Value {
+    let mut p = serde_json::to_value(plan).unwrap_or(Value::Null);
+    p["skipped_wavelengths_nm"] = serde_json::json!(skipped);
+    p["skipped_wavelengths_reason"] =
+        "their illuminant × observer weights change X, Y and Z by less than a tenth of the tolerance, relative to the white".into();
+    p
+}
+
+/// Common CGATS header keywords.
+fn cgats_header(v: &Viewing, descriptor: String) -> Vec<(String, String)> {
+    let now = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    vec![
+        (
+            "ORIGINATOR".into(),
+            format!("Glint {}", env!("CARGO_PKG_VERSION")),
+        ),
+        ("CREATED".into(), iso8601_utc(now)),
+        ("DESCRIPTOR".into(), descriptor),
+        ("ILLUMINATION_NAME".into(), v.illuminant.name().into()),
+        (
+            "OBSERVER_ANGLE".into(),
+            match v.observer {
+                Observer::Cie1931 => "2",
+                Observer::Cie1964 => "10",
+            }
+            .into(),
+        ),
+        (
+            "WEIGHTING_FUNCTION".into(),
+            match v.method {
+                Method::Integrate => "integrate, 1 nm",
+                Method::AstmE308 => "ASTM E308",
+            }
+            .into(),
+        ),
+    ]
+}
+
+fn spectral_fields(v: &Viewing) -> Vec<String> {
+    v.weights
+        .wavelengths_nm
+        .iter()
+        .map(|l| format!("SPECTRAL_NM_{:03}", l.round() as i64))
+        .collect()
+}
+
+/// Answers a /v1/color body.
+pub fn color_response(
+    body: &[u8],
+    db: &Database,
+    limits: &Limits,
+    format: Format,
+    cancel: &AtomicBool,
+) -> Result<(Vec<u8>, Format), ApiError> {
+    let map = parse_body(body)?;
+    let obj = Obj::root(&map);
+    let mut keys: Vec<&str> = SCENE_KEYS.to_vec();
+    keys.extend([
+        "geometry",
+        "wavelengths_nm",
+        "illuminant",
+        "observer",
+        "method",
+        "include_spectrum",
+    ]);
+    obj.only(&keys)?;
+    let scene = parse_scene(&obj, db)?;
+    let geometries = parse_geometry(
+        obj.required("geometry", "a list of geometries or a scan")?,
+        limits.max_geometries,
+    )?;
+    let wavelengths = color_wavelengths(&obj, limits)?;
+    let viewing = parse_viewing(&obj, &wavelengths)?;
+    let include_spectrum = include_spectrum(&map)?;
+    let (results, plan, skipped) = colors(
+        &scene,
+        geometries,
+        &viewing,
+        include_spectrum,
+        limits,
+        cancel,
+    )?;
+    match format {
+        Format::Json => {
+            let mut v = viewing_json(&viewing);
+            v["results"] = serde_json::to_value(&results).unwrap_or(Value::Null);
+            v["plan"] = plan_json(&plan, &skipped);
+            Ok((
+                serde_json::to_vec(&v).map_err(|_| ApiError::internal())?,
+                format,
+            ))
+        }
+        Format::Cgats => {
+            let mut fields: Vec<String> = [
+                "SAMPLE_ID",
+                "SAMPLE_NAME",
+                "INCIDENCE_DEG",
+                "OBSERVATION_DEG",
+                "AZIMUTH_DEG",
+                "XYZ_X",
+                "XYZ_Y",
+                "XYZ_Z",
+                "LAB_L",
+                "LAB_A",
+                "LAB_B",
+            ]
+            .map(String::from)
+            .to_vec();
+            let mut keywords = cgats_header(&viewing, "Glint /v1/color: colour of the scene per geometry (Y = 100 for the perfect diffuser)".into());
+            if include_spectrum {
+                fields.extend(spectral_fields(&viewing));
+                keywords.extend(spectral_keywords(&viewing));
+            }
+            let rows = results
+                .iter()
+                .enumerate()
+                .map(|(i, r)| {
+                    let mut row = vec![
+                        CgatsValue::Int(i as i64 + 1),
+                        CgatsValue::Text(format!(
+                            "{}/{}/{}",
+                            r.incidence_deg, r.observation_deg, r.azimuth_deg
+                        )),
+                        CgatsValue::Number(r.incidence_deg),
+                        CgatsValue::Number(r.observation_deg),
+                        CgatsValue::Number(r.azimuth_deg),
+                    ];
+                    row.extend(r.xyz.iter().chain(&r.lab).map(|&x| CgatsValue::Number(x)));
+                    if let Some(beta) = &r.radiance_factor {
+                        row.extend(beta.iter().map(|b| CgatsValue::Number(100.0 * b)));
+                    }
+                    row
+                })
+                .collect();
+            let table = CgatsTable {
+                keywords,
+                fields,
+                rows,
+            };
+            Ok((table.to_text().into_bytes(), format))
+        }
+    }
+}
+
+fn spectral_keywords(v: &Viewing) -> Vec<(String, String)> {
+    let w = &v.weights.wavelengths_nm;
+    vec![
+        ("SPECTRAL_BANDS".into(), w.len().to_string()),
+        ("SPECTRAL_START_NM".into(), format!("{}", w[0])),
+        ("SPECTRAL_END_NM".into(), format!("{}", w[w.len() - 1])),
+        // Radiance factors in percent: 100 is the perfect diffuser.
+        ("SPECTRAL_NORM".into(), "100".into()),
+    ]
+}
+
+fn include_spectrum(map: &Map<String, Value>) -> Result<bool, ApiError> {
+    match map.get("include_spectrum") {
+        None | Some(Value::Null) => Ok(false),
+        Some(Value::Bool(b)) => Ok(*b),
+        Some(other) => Err(ApiError::invalid(
+            "include_spectrum",
+            format!(
+                "include_spectrum must be true or false, not {}",
+                kind(other)
+            ),
+        )),
+    }
+}
+
+/// Answers a /v1/multiangle body.
+pub fn multiangle_response(
+    body: &[u8],
+    db: &Database,
+    limits: &Limits,
+    format: Format,
+    cancel: &AtomicBool,
+) -> Result<(Vec<u8>, Format), ApiError> {
+    let map = parse_body(body)?;
+    let obj = Obj::root(&map);
+    let mut keys: Vec<&str> = SCENE_KEYS.to_vec();
+    keys.extend(["wavelengths_nm", "illuminant", "observer", "method"]);
+    obj.only(&keys)?;
+    let scene = parse_scene(&obj, db)?;
+    let wavelengths = color_wavelengths(&obj, limits)?;
+    let viewing = parse_viewing(&obj, &wavelengths)?;
+    let geometries: Vec<Geometry> = ASPECULAR_DEG
+        .iter()
+        .map(|&g| {
+            let (theta, phi) = observation_of_aspecular(g);
+            Geometry {
+                incidence_deg: INCIDENCE_DEG,
+                observation_deg: theta,
+                azimuth_deg: phi,
+            }
+        })
+        .collect();
+    let (results, plan, skipped) = colors(&scene, geometries, &viewing, false, limits, cancel)?;
+    let l_at = |gamma: f64| results[ASPECULAR_DEG.iter().position(|&g| g == gamma).unwrap()].lab[0];
+    let fi = flop_index(l_at(15.0), l_at(45.0), l_at(110.0));
+    match format {
+        Format::Json => {
+            let rows: Vec<Value> = results
+                .iter()
+                .zip(ASPECULAR_DEG)
+                .map(|(r, g)| {
+                    serde_json::json!({
+                        "aspecular_deg": g, "observation_deg": r.observation_deg, "azimuth_deg": r.azimuth_deg,
+                        "lab": r.lab, "lch": r.lch, "xyz": r.xyz, "srgb_hex": r.srgb_hex,
+                    })
+                })
+                .collect();
+            let mut v = viewing_json(&viewing);
+            v["incidence_deg"] = INCIDENCE_DEG.into();
+            v["flop_index"] = serde_json::json!(fi);
+            if fi.is_none() {
+                v["flop_index_note"] =
+                    "undefined: L*15 is not above L*110 (no flop) or L*45 is not positive".into();
+            }
+            v["results"] = Value::Array(rows);
+            v["plan"] = plan_json(&plan, &skipped);
+            Ok((
+                serde_json::to_vec(&v).map_err(|_| ApiError::internal())?,
+                format,
+            ))
+        }
+        Format::Cgats => {
+            let fields = [
+                "SAMPLE_ID",
+                "SAMPLE_NAME",
+                "ASPECULAR_DEG",
+                "INCIDENCE_DEG",
+                "OBSERVATION_DEG",
+                "AZIMUTH_DEG",
+                "XYZ_X",
+                "XYZ_Y",
+                "XYZ_Z",
+                "LAB_L",
+                "LAB_A",
+                "LAB_B",
+            ]
+            .map(String::from)
+            .to_vec();
+            let mut keywords = cgats_header(
+                &viewing,
+                "Glint /v1/multiangle: 45° incidence, aspecular angles -15, 15, 25, 45, 75, 110"
+                    .into(),
+            );
+            keywords.push((
+                "FLOP_INDEX".into(),
+                fi.map_or("undefined".into(), |f| format!("{f:.4}")),
+            ));
+            let rows = results
+                .iter()
+                .zip(ASPECULAR_DEG)
+                .enumerate()
+                .map(|(i, (r, g))| {
+                    let mut row = vec![
+                        CgatsValue::Int(i as i64 + 1),
+                        CgatsValue::Text(format!("45as{g}")),
+                        CgatsValue::Number(g),
+                        CgatsValue::Number(INCIDENCE_DEG),
+                        CgatsValue::Number(r.observation_deg),
+                        CgatsValue::Number(r.azimuth_deg),
+                    ];
+                    row.extend(r.xyz.iter().chain(&r.lab).map(|&x| CgatsValue::Number(x)));
+                    row
+                })
+                .collect();
+            Ok((
+                CgatsTable {
+                    keywords,
+                    fields,
+                    rows,
+                }
+                .to_text()
+                .into_bytes(),
+                format,
+            ))
+        }
+    }
+}
+
+/// Answers a /v1/difference body.
+pub fn difference_response(body: &[u8]) -> Result<Vec<u8>, ApiError> {
+    let map = parse_body(body)?;
+    let obj = Obj::root(&map);
+    obj.only(&["pairs"])?;
+    let pairs = obj.required(
+        "pairs",
+        "a list of {\"lab1\": [L, a, b], \"lab2\": [L, a, b]}",
+    )?;
+    let items = pairs.as_array().ok_or_else(|| {
+        ApiError::invalid(
+            "pairs",
+            format!("pairs must be a list, not {}", kind(pairs)),
+        )
+    })?;
+    if items.is_empty() || items.len() > 100_000 {
+        return Err(ApiError::invalid(
+            "pairs",
+            "pairs must list between 1 and 100000 pairs",
+        ));
+    }
+    let lab = |o: &Obj, key: &str| -> Result<[f64; 3], ApiError> {
+        let path = o.field(key);
+        let v = numbers(o.required(key, "[L*, a*, b*]")?, &path, "CIELAB values")?;
+        match v.as_slice() {
+            [l, a, b] => {
+                in_range(
+                    *l,
+                    -1000.0,
+                    1000.0,
+                    &path,
+                    "L* must be between -1000 and 1000",
+                )?;
+                in_range(
+                    *a,
+                    -1000.0,
+                    1000.0,
+                    &path,
+                    "a* must be between -1000 and 1000",
+                )?;
+                in_range(
+                    *b,
+                    -1000.0,
+                    1000.0,
+                    &path,
+                    "b* must be between -1000 and 1000",
+                )?;
+                Ok([*l, *a, *b])
+            }
+            _ => Err(ApiError::invalid(
+                path.clone(),
+                format!("{path} must have exactly three numbers [L*, a*, b*]"),
+            )),
+        }
+    };
+    let results: Vec<Value> = items
+        .iter()
+        .enumerate()
+        .map(|(i, item)| {
+            let o = Obj::new(item, &format!("pairs[{i}]"))?;
+            o.only(&["lab1", "lab2"])?;
+            let (a, b) = (lab(&o, "lab1")?, lab(&o, "lab2")?);
+            Ok(serde_json::json!({"de2000": delta_e_2000(a, b), "de76": delta_e_76(a, b)}))
+        })
+        .collect::<Result<_, ApiError>>()?;
+    serde_json::to_vec(&serde_json::json!({ "results": results })).map_err(|_| ApiError::internal())
+}
