@@ -435,6 +435,115 @@ mod tests {
         }
     }
 
+    /// ASTM E308-15 Table 5 weighting factors (360–830 nm), as transcribed
+    /// in colour-science's test suite (colour/colorimetry/tests/
+    /// test_tristimulus_values.py, `TWF_D65_CIE_1931_2_20`,
+    /// `TWF_A_CIE_1964_10_10`); this one rows 420 to 740 nm.
+    const E308_D65_2DEG_20NM_420_740: [[f64; 3]; 17] = [
+        [2.542, 0.071, 12.203],
+        [6.670, 0.453, 33.637],
+        [6.333, 1.316, 36.334],
+        [2.213, 2.933, 18.278],
+        [0.052, 6.866, 5.543],
+        [1.348, 14.106, 1.611],
+        [5.767, 18.981, 0.382],
+        [11.301, 18.863, 0.068],
+        [16.256, 15.455, 0.025],
+        [17.933, 10.699, 0.013],
+        [14.020, 6.277, 0.003],
+        [7.057, 2.743, 0.000],
+        [2.527, 0.927, -0.000],
+        [0.670, 0.242, -0.000],
+        [0.140, 0.050, 0.000],
+        [0.035, 0.013, 0.000],
+        [0.008, 0.003, 0.000],
+    ];
+    /// Rows 440 to 760 nm of the 10 nm table for illuminant A, CIE 1964 10°.
+    const E308_A_10DEG_10NM_440_760: [[f64; 3]; 33] = [
+        [0.964, 0.156, 4.944],
+        [1.080, 0.259, 5.806],
+        [1.006, 0.424, 5.812],
+        [0.731, 0.696, 4.919],
+        [0.343, 1.082, 3.300],
+        [0.078, 1.616, 1.973],
+        [0.022, 2.422, 1.152],
+        [0.218, 3.529, 0.658],
+        [0.750, 4.840, 0.382],
+        [1.642, 6.100, 0.211],
+        [2.842, 7.250, 0.102],
+        [4.336, 8.114, 0.032],
+        [6.200, 8.758, 0.001],
+        [8.262, 8.988, -0.000],
+        [10.227, 8.760, 0.000],
+        [11.945, 8.304, 0.000],
+        [12.746, 7.468, 0.000],
+        [12.337, 6.323, 0.000],
+        [10.817, 5.033, 0.000],
+        [8.560, 3.744, 0.000],
+        [6.014, 2.506, 0.000],
+        [3.887, 1.560, 0.000],
+        [2.309, 0.911, 0.000],
+        [1.276, 0.499, 0.000],
+        [0.666, 0.259, 0.000],
+        [0.336, 0.130, 0.000],
+        [0.166, 0.065, 0.000],
+        [0.082, 0.032, 0.000],
+        [0.040, 0.016, 0.000],
+        [0.020, 0.008, 0.000],
+        [0.010, 0.004, 0.000],
+        [0.005, 0.002, 0.000],
+        [0.003, 0.001, 0.000],
+    ];
+
+    #[test]
+    fn e308_weights_match_the_published_tables() {
+        // Our 1 nm tables start at 380 nm, the standard's at 360 nm, so the
+        // rows next to the ends differ; the others agree to the published
+        // three decimals.
+        let d65 = Illuminant::Standard(StandardIlluminant::D65);
+        let w = astm_e308_weights(&grid(380.0, 780.0, 20.0), &d65, Observer::Cie1931).unwrap();
+        // Row 420 nm is next to the first interval, which the standard
+        // interpolates with a cubic through 360 nm and we with the end
+        // quadratic; it is compared more loosely.
+        for (i, row) in E308_D65_2DEG_20NM_420_740.iter().enumerate() {
+            let ours = w.weights[i + 2];
+            let tol = if i == 0 { 2e-2 } else { 1e-3 };
+            for k in 0..3 {
+                assert!(
+                    (ours[k] - row[k]).abs() < tol,
+                    "D65 2° 20 nm at {} nm: {ours:?} vs {row:?}",
+                    420 + 20 * i
+                );
+            }
+        }
+        let a = Illuminant::Standard(StandardIlluminant::A);
+        let w = astm_e308_weights(&grid(380.0, 780.0, 10.0), &a, Observer::Cie1964).unwrap();
+        for (i, row) in E308_A_10DEG_10NM_440_760.iter().enumerate() {
+            let ours = w.weights[i + 6];
+            for k in 0..3 {
+                assert!(
+                    (ours[k] - row[k]).abs() < 1e-3,
+                    "A 10° 10 nm at {} nm: {ours:?} vs {row:?}",
+                    440 + 10 * i
+                );
+            }
+        }
+        // The standard's truncation example: 400–700 nm at 20 nm, whose end
+        // rows absorb the unmeasured weights (colour-science
+        // `TWF_D65_CIE_1931_2_20_A`: first row 0.170, 0.002, 0.785; last
+        // 0.185, 0.067, 0.000).
+        let t = astm_e308_weights(&grid(400.0, 700.0, 20.0), &d65, Observer::Cie1931).unwrap();
+        let (first, last) = (t.weights[0], t.weights[t.weights.len() - 1]);
+        for (got, want) in [
+            (first, [0.170, 0.002, 0.785]),
+            (last, [0.185, 0.067, 0.000]),
+        ] {
+            for k in 0..3 {
+                assert!((got[k] - want[k]).abs() < 1.5e-2, "{got:?} vs {want:?}");
+            }
+        }
+    }
+
     #[test]
     fn e308_refuses_irregular_grids() {
         let d50 = Illuminant::Standard(StandardIlluminant::D50);
