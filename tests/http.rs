@@ -182,15 +182,21 @@ async fn openapi_lists_exactly_the_served_routes_and_its_examples_are_accepted()
         );
     }
 
-    // Every example request body in the document is accepted.
-    let examples = doc["paths"]["/v1/brdf"]["post"]["requestBody"]["content"]["application/json"]
-        ["examples"]
-        .as_object()
-        .expect("POST /v1/brdf has request examples");
-    assert!(!examples.is_empty());
-    for (name, example) in examples {
-        let (status, body) = s.post("/v1/brdf", &example["value"]).await;
-        assert_eq!(status, 200, "example {name}: {body}");
+    // Every example request body of every POST route is accepted.
+    for (method, path) in &served {
+        if method != "POST" {
+            continue;
+        }
+        let key = method.to_lowercase();
+        let examples = doc["paths"][path.as_str()][key.as_str()]["requestBody"]["content"]
+            ["application/json"]["examples"]
+            .as_object()
+            .unwrap_or_else(|| panic!("POST {path} has request examples"));
+        assert!(!examples.is_empty());
+        for (name, example) in examples {
+            let (status, body) = s.post(path, &example["value"]).await;
+            assert_eq!(status, 200, "{path} example {name}: {body}");
+        }
     }
 }
 
