@@ -84,7 +84,9 @@ fn gold_scene() -> Value {
 #[tokio::test]
 async fn color_is_the_1nm_integral_of_pi_times_the_brdf() {
     let s = start().await;
-    let (status, color) = s.post("/v1/color", &gold_scene()).await;
+    let mut req = gold_scene();
+    req["wavelengths_nm"] = json!({"start": 380, "stop": 780, "step": 10});
+    let (status, color) = s.post("/v1/color", &req).await;
     assert_eq!(status, 200, "{color}");
     assert_eq!(color["illuminant"], "D50");
     assert_eq!(color["observer"], "CIE1931_2");
@@ -439,4 +441,22 @@ async fn colour_bad_inputs_are_422_with_the_allowed_values() {
         .await
         .unwrap();
     assert_eq!(r.status().as_u16(), 200);
+}
+
+#[tokio::test]
+async fn default_grid_follows_the_sweep() {
+    // 4 nm for D50 (and the other broadband illuminants), 2 nm for F11 and
+    // custom SPDs, 10 nm for ASTM E308 (BENCHMARKS.md, colour grid sweep).
+    let s = start().await;
+    let count = |v: &Value| v["wavelengths_nm"].as_array().unwrap().len();
+    let (_, d50) = s.post("/v1/color", &gold_scene()).await;
+    assert_eq!(count(&d50), 101);
+    let mut f11 = gold_scene();
+    f11["illuminant"] = json!("F11");
+    let (_, f11) = s.post("/v1/color", &f11).await;
+    assert_eq!(count(&f11), 201);
+    let mut e308 = gold_scene();
+    e308["method"] = json!("astm-e308");
+    let (_, e308) = s.post("/v1/color", &e308).await;
+    assert_eq!(count(&e308), 41);
 }

@@ -27,10 +27,21 @@ use crate::engine::Plan;
 use crate::model::Geometry;
 use crate::spectral::{arange, check_table, Database};
 
-/// The default colour grid (start, stop, step) in nm, chosen from the
-/// wavelength-step sweep in BENCHMARKS.md: the cheapest step whose worst
-/// ΔE00 against the 1 nm result stays below 0.05.
-pub const DEFAULT_COLOR_GRID: (f64, f64, f64) = (380.0, 780.0, 10.0);
+/// The default colour grid of `illuminant` and `method`: 380–780 nm at the
+/// step chosen from the sweep in BENCHMARKS.md (`examples/color_grid_sweep.rs`)
+/// — the cheapest step whose worst ΔE00 against the 1 nm result, over every
+/// database metal, m = 0.02–0.3, bare and varnished, stays below 0.05:
+/// 4 nm for D50, D65, A, E, F2 and F7; 2 nm for the narrow-band F11 and for
+/// custom SPDs, whose spikes the 4 nm grid under-samples. ASTM E308 is defined
+/// for 10 and 20 nm only and defaults to 10 nm.
+pub fn default_color_grid(illuminant: &Illuminant, method: Method) -> (f64, f64, f64) {
+    let step = match (method, illuminant) {
+        (Method::AstmE308, _) => 10.0,
+        (_, Illuminant::Standard(StandardIlluminant::F11) | Illuminant::Custom { .. }) => 2.0,
+        _ => 4.0,
+    };
+    (380.0, 780.0, step)
+}
 
 /// Response format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -87,7 +98,7 @@ fn parse_illuminant(v: Option<&Value>) -> Result<Illuminant, ApiError> {
     }
 }
 
-fn parse_viewing(obj: &Obj, wavelengths: &[f64]) -> Result<Viewing, ApiError> {
+fn parse_viewing(obj: &Obj, limits: &Limits) -> Result<Viewing, ApiError> {
     let illuminant = parse_illuminant(obj.get("illuminant"))?;
     let observer = match obj.opt_choice("observer", &["CIE1931_2", "CIE1964_10"])? {
         Some("CIE1964_10") => Observer::Cie1964,
@@ -97,6 +108,14 @@ fn parse_viewing(obj: &Obj, wavelengths: &[f64]) -> Result<Viewing, ApiError> {
         Some("astm-e308") => Method::AstmE308,
         _ => Method::Integrate,
     };
+    let wavelengths = match obj.get("wavelengths_nm") {
+        Some(v) => parse_wavelengths(v, limits.max_wavelengths)?,
+        None => {
+            let (a, b, s) = default_color_grid(&illuminant, method);
+            arange(a, b, s)
+        }
+    };
+    let wavelengths = &wavelengths;
     let weights = match method {
         Method::Integrate => integrate_weights(wavelengths, &illuminant, observer),
         Method::AstmE308 => astm_e308_weights(wavelengths, &illuminant, observer),
@@ -115,16 +134,6 @@ fn parse_viewing(obj: &Obj, wavelengths: &[f64]) -> Result<Viewing, ApiError> {
         method,
         weights,
     })
-}
-
-fn color_wavelengths(obj: &Obj, limits: &Limits) -> Result<Vec<f64>, ApiError> {
-    match obj.get("wavelengths_nm") {
-        Some(v) => parse_wavelengths(v, limits.max_wavelengths),
-        None => {
-            let (a, b, s) = DEFAULT_COLOR_GRID;
-            Ok(arange(a, b, s))
-        }
-    }
 }
 
 /// The colour of one geometry.
@@ -305,8 +314,7 @@ pub fn color_response(
         obj.required("geometry", "a list of geometries or a scan")?,
         limits.max_geometries,
     )?;
-    let wavelengths = color_wavelengths(&obj, limits)?;
-    let viewing = parse_viewing(&obj, &wavelengths)?;
+    let viewing = parse_viewing(&obj, limits)?;
     let include_spectrum = include_spectrum(&map)?;
     let (results, plan, skipped) = colors(
         &scene,
@@ -417,8 +425,7 @@ pub fn multiangle_response(
     keys.extend(["wavelengths_nm", "illuminant", "observer", "method"]);
     obj.only(&keys)?;
     let scene = parse_scene(&obj, db)?;
-    let wavelengths = color_wavelengths(&obj, limits)?;
-    let viewing = parse_viewing(&obj, &wavelengths)?;
+    let viewing = parse_viewing(&obj, limits)?;
     let geometries: Vec<Geometry> = ASPECULAR_DEG
         .iter()
         .map(|&g| {
