@@ -19,6 +19,18 @@ info:
     is the back-scatter side. Brushing strokes run along the azimuth σ
     (`stroke_azimuth_deg`), measured from +x towards +y.
 
+    **Routes.** `GET /healthz`, `GET /openapi.yaml`, `GET /v1/metals`,
+    `GET /v1/metals/{id}`, `POST /v1/brdf` (spectral BRDF), `POST /v1/color`
+    (colour per geometry), `POST /v1/multiangle` (the six geometries of a
+    multi-angle spectrophotometer and the flop index) and
+    `POST /v1/difference` (CIEDE2000 and ΔE*ab of CIELAB pairs).
+
+    **Colour.** The radiance factor is β = π·BRDF (1 for the perfect
+    diffuser); XYZ is scaled so that the perfect diffuser has Y = 100, so
+    glossy metal near the mirror direction validly gives Y > 100 and
+    L* > 100. /v1/color and /v1/multiangle answer JSON, or CGATS.17 text
+    with `?format=cgats` or `Accept: application/x-cgats`.
+
     **Requests.** Bodies are JSON objects. Unknown members are refused (422
     `invalid_parameter`, naming the allowed ones); a member whose value is
     `null` is treated as absent, so its default applies. Every validation
@@ -40,6 +52,8 @@ tags:
     description: The metal database (optical constants n(λ), κ(λ) with provenance).
   - name: brdf
     description: BRDF evaluation.
+  - name: color
+    description: Colour of the BRDF (CIE XYZ, CIELAB, sRGB, multi-angle values, colour differences), as JSON or CGATS.17.
 
 paths:
   /healthz:
@@ -335,6 +349,476 @@ paths:
         '503':
           $ref: '#/components/responses/Overloaded'
 
+  /v1/color:
+    post:
+      tags: [color]
+      operationId: computeColor
+      summary: Colour (CIE XYZ, CIELAB, LCh, sRGB) of a (varnished) metal at a set of geometries.
+      description: |
+        Evaluates the scene (`material`, `roughness`, `varnish`, `light`,
+        `model`, `tolerance`, `precision`, exactly as for POST /v1/brdf) at
+        every geometry of `geometry` and every wavelength of the colour grid
+        `wavelengths_nm`, and reduces each spectrum to a colour under
+        `illuminant` and `observer`. The results keep the order of the
+        request (a scan expanded incidence outermost, azimuth innermost).
+
+        **Radiance factor.** β(λ) = π·BRDF(λ): the perfect (Lambertian,
+        lossless) diffuser has β ≡ 1 and the tristimulus values are scaled so
+        that it has Y = 100 (`white_xyz`). CIELAB and LCh are taken relative
+        to `white_xyz`. Near the mirror direction a glossy metal reflects far
+        more towards the observer than the diffuser does, so β > 1 and
+        **Y > 100, L* > 100 are valid results there, not errors**; only the
+        sRGB encoding clips. The varnish's own mirror reflection (the Dirac
+        peak reported as `varnish_specular` by /v1/brdf) is not part of the
+        BRDF and so not part of the colour.
+
+        **Tristimulus values** (`method`):
+        * `integrate` (default): β at the grid's wavelengths is interpolated
+          linearly onto the 1 nm grid over [start, stop] of the colour grid,
+          and X = 100 · Σ S(λ) x̄(λ) β(λ) / Σ S(λ) ȳ(λ) over that 1 nm grid
+          (likewise Y, Z), with the CIE 15:2018 1 nm tables of the observer
+          and illuminant (380–780 nm). The sums run over [start, stop] only,
+          for the sample and for the white alike. Any ascending grid of at
+          least two wavelengths within 380–780 nm is allowed.
+        * `astm-e308`: the ASTM E308 weighting factors for a 10 nm or 20 nm
+          interval (derived from the 1 nm tables as ASTM E2022 prescribes).
+          The grid must be regular, of step exactly 10 or 20 nm, and start
+          at 380 + k·step nm (e.g. 380, 390, …, 780 or 400, 420, …, 700); a
+          range narrower than 380–780 nm gets E308's truncation rule (the
+          weights of the unmeasured wavelengths are added to the first and
+          last samples). A custom illuminant must then cover all of
+          380–780 nm.
+
+        **Skipped wavelengths.** Unless `include_spectrum` is true, the
+        wavelengths whose illuminant × observer weights are negligible are
+        not evaluated: the smallest weights are dropped as long as together
+        they change each of X, Y, Z by at most a tenth of `tolerance`
+        (relative to the white, for a spectrally flat β). They are listed in
+        `plan.skipped_wavelengths_nm`; `plan.wavelengths` counts the
+        wavelengths actually evaluated. With `include_spectrum` every
+        wavelength of the grid is evaluated and `radiance_factor` is
+        returned.
+
+        **sRGB** (IEC 61966-2-1): XYZ/100, Bradford-adapted from the
+        illuminant's white (`white_xyz`) to the D65 white of sRGB, the
+        standard matrix to linear RGB (`srgb_linear`, unclipped; a highlight
+        gives components > 1), then each component clipped to [0, 1] and
+        encoded with the sRGB transfer function (`srgb`, `srgb_hex`).
+        `in_gamut` says whether the linear components all lay in [0, 1].
+
+        **Formats.** The response is JSON by default. CGATS.17 text
+        (`application/x-cgats; charset=utf-8`), as read by print-workflow
+        tools, is served when the query has `format=cgats` or, without a
+        `format` parameter, when the `Accept` header contains
+        `application/x-cgats`. `?format=json|cgats` wins over `Accept`; any
+        other `format` value is 422 `invalid_parameter` (field `format`). The
+        CGATS.17 layout is described with the 200 response below.
+
+        The limits are those of POST /v1/brdf (geometries, wavelengths,
+        values, work, 60 s), applied to the wavelengths evaluated. The body
+        is read as JSON whatever its `Content-Type`.
+      parameters:
+        - $ref: '#/components/parameters/Format'
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/ColorRequest'
+            examples:
+              gold-defaults:
+                summary: Gold at the mirror direction and at the normal, every colour setting defaulted
+                description: |
+                  D50, CIE 1931 2°, `integrate` on the default grid 380–780 nm
+                  every 4 nm. At the mirror direction (45°/45°) Y and L* far
+                  exceed 100; at the normal (45°/0°) a lobe this narrow sends
+                  almost nothing, so the colour is black.
+                value:
+                  material:
+                    metal: au
+                  roughness:
+                    m: 0.1
+                  geometry:
+                    - incidence_deg: 45
+                      observation_deg: 45
+                    - incidence_deg: 45
+                      observation_deg: 0
+              brushed-aluminium-varnished-d65:
+                summary: Brushed aluminium under a varnish, D65, CIE 1964 10°, ASTM E308, with the spectrum
+                value:
+                  material:
+                    metal: al
+                  roughness:
+                    m_parallel: 0.05
+                    m_perpendicular: 0.2
+                    stroke_azimuth_deg: 0
+                  varnish:
+                    index: 1.5
+                  illuminant: D65
+                  observer: CIE1964_10
+                  method: astm-e308
+                  wavelengths_nm:
+                    start: 380
+                    stop: 780
+                    step: 10
+                  include_spectrum: true
+                  geometry:
+                    - incidence_deg: 45
+                      observation_deg: 40
+                      azimuth_deg: 0
+                    - incidence_deg: 45
+                      observation_deg: 30
+                      azimuth_deg: 0
+              custom-illuminant:
+                summary: Copper under a measured lamp SPD (20 nm samples covering 380–780 nm), scanned from the normal to 60°
+                description: |
+                  The SPD (illustrative values of a white LED: a blue peak near
+                  460 nm and a broad phosphor band) is interpolated linearly
+                  onto 1 nm; it must cover the colour range. The response names
+                  the illuminant `custom`.
+                value:
+                  material:
+                    metal: cu
+                  roughness:
+                    m: 0.15
+                  illuminant:
+                    wavelengths_nm: [380, 400, 420, 440, 460, 480, 500, 520, 540, 560, 580, 600, 620, 640, 660, 680, 700, 720, 740, 760, 780]
+                    values: [1, 3, 12, 40, 75, 35, 30, 45, 62, 75, 82, 84, 80, 70, 56, 42, 30, 20, 13, 8, 5]
+                  geometry:
+                    incidence_deg: 45
+                    observation_deg:
+                      start: 0
+                      stop: 60
+                      step: 15
+                    azimuth_deg: 0
+      responses:
+        '200':
+          description: |
+            The colour of every geometry, as JSON (`ColorResponse`) or as
+            CGATS.17 text.
+
+            **CGATS.17 layout** (`application/x-cgats; charset=utf-8`): the
+            identifier line `CGATS.17`; header keywords, values quoted:
+            `ORIGINATOR` ("Glint <version>"), `CREATED` (UTC,
+            `YYYY-MM-DDThh:mm:ssZ`), `DESCRIPTOR`, then `ILLUMINATION_NAME`
+            (D50, …, or `custom`), `OBSERVER_ANGLE` (`2` or `10`) and
+            `WEIGHTING_FUNCTION` (`integrate, 1 nm` or `ASTM E308`), each of
+            these non-standard keywords declared first with a `KEYWORD` line.
+            Then `NUMBER_OF_FIELDS`, the data format between
+            `BEGIN_DATA_FORMAT` and `END_DATA_FORMAT` — `SAMPLE_ID SAMPLE_NAME
+            INCIDENCE_DEG OBSERVATION_DEG AZIMUTH_DEG XYZ_X XYZ_Y XYZ_Z LAB_L
+            LAB_A LAB_B` — then `NUMBER_OF_SETS` and one data set per result
+            between `BEGIN_DATA` and `END_DATA`, in request order: SAMPLE_ID
+            1, 2, …, SAMPLE_NAME `"ψ/θ/φ"` (e.g. `"45/0/0"`), numbers with 6
+            decimals. With `include_spectrum`, the keywords `SPECTRAL_BANDS`
+            (the number of wavelengths), `SPECTRAL_START_NM`,
+            `SPECTRAL_END_NM` and `SPECTRAL_NORM` "100" are added and the
+            fields `SPECTRAL_NM_380`, `SPECTRAL_NM_390`, … (the wavelength
+            rounded to whole nm, three digits) follow LAB_B: the radiance
+            factor in percent (100 β; 100 is the perfect diffuser).
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ColorResponse'
+              example:
+                illuminant: D50
+                observer: CIE1931_2
+                method: integrate
+                white_xyz: [96.42149427216233, 100.00000000000003, 82.50173865757395]
+                wavelengths_nm: [380.0, 390.0, 400.0, 410.0, 420.0, 430.0, 440.0, 450.0, 460.0, 470.0, 480.0, 490.0, 500.0, 510.0, 520.0, 530.0, 540.0, 550.0, 560.0, 570.0, 580.0, 590.0, 600.0, 610.0, 620.0, 630.0, 640.0, 650.0, 660.0, 670.0, 680.0, 690.0, 700.0, 710.0, 720.0, 730.0, 740.0, 750.0, 760.0, 770.0, 780.0]
+                results:
+                  - incidence_deg: 45.0
+                    observation_deg: 45.0
+                    azimuth_deg: 0.0
+                    xyz: [3954.906357100286, 3899.7033404840436, 1757.9144703779607]
+                    lab: [377.3705527711854, 28.78210589037833, 123.75914789882545]
+                    lch: [377.3705527711854, 127.06193886498153, 76.90770782582794]
+                    srgb: [0.9999999999999999, 0.9999999999999999, 0.9999999999999999]
+                    srgb_hex: '#ffffff'
+                    srgb_linear: [52.25544244847798, 36.60818303866429, 18.62694047257456]
+                    in_gamut: false
+                  - incidence_deg: 45.0
+                    observation_deg: 0.0
+                    azimuth_deg: 0.0
+                    xyz: [0.00013588801185613602, 0.00013388689989962243, 5.93397370994197e-05]
+                    lab: [0.0012093954080185654, 0.00027427286204695367, 0.0009649923933541249]
+                    lch: [0.0012093954080185654, 0.0010032128000014501, 74.13364031724608]
+                    srgb: [2.3286456656556787e-05, 1.6220794119599137e-05, 8.079320939692863e-06]
+                    srgb_hex: '#000000'
+                    srgb_linear: [1.8023573263588844e-06, 1.255479421021605e-06, 6.253344380567232e-07]
+                    in_gamut: true
+                plan:
+                  model: physical
+                  light: collimated
+                  geometries: 2
+                  wavelengths: 39
+                  roughness: isotropic
+                  varnish: none
+                  tolerance: 0.0001
+                  collimated_geometries: 2
+                  skipped_integrals: 0
+                  integrated_geometries: 0
+                  quadrature_points: 2
+                  max_estimated_rel_error: 0.0
+                  converged: true
+                  lobe_width_deg: 11.459155902616466
+                  compute_ms: 0.554327
+                  skipped_wavelengths_nm: [770.0, 780.0]
+                  skipped_wavelengths_reason: their illuminant × observer weights change X, Y and Z by less than a tenth of the tolerance, relative to the white
+            application/x-cgats:
+              schema:
+                type: string
+                description: CGATS.17 text (UTF-8), laid out as described above.
+              example: |
+                CGATS.17
+                ORIGINATOR "Glint 0.1.0"
+                CREATED "2026-12-14T07:02:15Z"
+                DESCRIPTOR "Glint /v1/color: colour of the scene per geometry (Y = 100 for the perfect diffuser)"
+                KEYWORD "ILLUMINATION_NAME"
+                ILLUMINATION_NAME "D50"
+                KEYWORD "OBSERVER_ANGLE"
+                OBSERVER_ANGLE "2"
+                KEYWORD "WEIGHTING_FUNCTION"
+                WEIGHTING_FUNCTION "integrate, 1 nm"
+                NUMBER_OF_FIELDS 11
+                BEGIN_DATA_FORMAT
+                SAMPLE_ID SAMPLE_NAME INCIDENCE_DEG OBSERVATION_DEG AZIMUTH_DEG XYZ_X XYZ_Y XYZ_Z LAB_L LAB_A LAB_B
+                END_DATA_FORMAT
+                NUMBER_OF_SETS 2
+                BEGIN_DATA
+                1 "45/45/0" 45.000000 45.000000 0.000000 3954.906357 3899.703340 1757.914470 377.370553 28.782106 123.759148
+                2 "45/0/0" 45.000000 0.000000 0.000000 0.000136 0.000134 0.000059 0.001209 0.000274 0.000965
+                END_DATA
+        '400':
+          $ref: '#/components/responses/InvalidJson'
+        '405':
+          $ref: '#/components/responses/MethodNotAllowed'
+        '413':
+          $ref: '#/components/responses/RequestTooLarge'
+        '422':
+          $ref: '#/components/responses/ColorUnprocessable'
+        '500':
+          $ref: '#/components/responses/Internal'
+        '503':
+          $ref: '#/components/responses/Overloaded'
+
+  /v1/multiangle:
+    post:
+      tags: [color]
+      operationId: computeMultiangle
+      summary: Multi-angle colour and flop index, as a multi-angle spectrophotometer reports them for metallic inks.
+      description: |
+        The scene (as for POST /v1/color, without `geometry` and
+        `include_spectrum`) is evaluated at the six fixed geometries of a
+        multi-angle spectrophotometer: incidence 45°, aspecular angles
+        γ = −15°, 15°, 25°, 45°, 75°, 110°, measured in the plane of incidence
+        from the mirror direction towards the light. The observation is the
+        signed angle 45° − γ: θ = |45 − γ|, φ = 0 when 45 − γ ≥ 0, else
+        φ = 180° (γ = −15° → θ 60°, φ 0; 15° → 30°, 0; 25° → 20°, 0; 45° → 0°,
+        0; 75° → 30°, 180°; 110° → 65°, 180°).
+
+        The colour of each geometry is computed exactly as by POST /v1/color
+        (`illuminant`, `observer`, `wavelengths_nm`, `method`, the skipped
+        wavelengths listed in the plan), and the flop index is
+
+        FI = 2.69 · (L*₁₅ − L*₁₁₀)^1.11 / (L*₄₅)^0.86
+
+        (X-Rite). It is `null` when undefined — L*₁₅ < L*₁₁₀ (no flop: the
+        power of a negative number) or L*₄₅ ≤ 0 (e.g. a surface so smooth
+        that nothing reaches any of the six directions) — and
+        `flop_index_note` then says why.
+
+        Formats as for POST /v1/color: JSON by default, CGATS.17 with
+        `?format=cgats` or `Accept: application/x-cgats` (`format` wins;
+        another value is 422).
+      parameters:
+        - $ref: '#/components/parameters/Format'
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/MultiangleRequest'
+            examples:
+              aluminium-under-varnish:
+                summary: Rough aluminium (m = 0.3) under a varnish of index 1.5, every colour setting defaulted
+                value:
+                  material:
+                    metal: al
+                  roughness:
+                    m: 0.3
+                  varnish:
+                    index: 1.5
+              gold-d65-10deg-e308:
+                summary: Gold (m = 0.2) under D65, CIE 1964 10°, ASTM E308 at 20 nm
+                value:
+                  material:
+                    metal: au
+                  roughness:
+                    m: 0.2
+                  illuminant: D65
+                  observer: CIE1964_10
+                  method: astm-e308
+                  wavelengths_nm:
+                    start: 380
+                    stop: 780
+                    step: 20
+      responses:
+        '200':
+          description: |
+            The six multi-angle colours and the flop index, as JSON
+            (`MultiangleResponse`) or as CGATS.17 text.
+
+            **CGATS.17 layout**: as for POST /v1/color (ORIGINATOR, CREATED,
+            DESCRIPTOR, ILLUMINATION_NAME, OBSERVER_ANGLE,
+            WEIGHTING_FUNCTION), plus the keyword `FLOP_INDEX` (4 decimals,
+            or `undefined`), declared with `KEYWORD` like the other
+            non-standard keywords. Fields `SAMPLE_ID SAMPLE_NAME
+            ASPECULAR_DEG INCIDENCE_DEG OBSERVATION_DEG AZIMUTH_DEG XYZ_X
+            XYZ_Y XYZ_Z LAB_L LAB_A LAB_B`; six data sets in the order of the
+            aspecular angles, SAMPLE_NAME `"45as<γ>"` (e.g. `"45as-15"`).
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/MultiangleResponse'
+              example:
+                illuminant: D50
+                observer: CIE1931_2
+                method: integrate
+                white_xyz: [96.42149427216233, 100.00000000000003, 82.50173865757395]
+                wavelengths_nm: [380.0, 390.0, 400.0, 410.0, 420.0, 430.0, 440.0, 450.0, 460.0, 470.0, 480.0, 490.0, 500.0, 510.0, 520.0, 530.0, 540.0, 550.0, 560.0, 570.0, 580.0, 590.0, 600.0, 610.0, 620.0, 630.0, 640.0, 650.0, 660.0, 670.0, 680.0, 690.0, 700.0, 710.0, 720.0, 730.0, 740.0, 750.0, 760.0, 770.0, 780.0]
+                incidence_deg: 45.0
+                flop_index: 8.402827537765692
+                results:
+                  - {aspecular_deg: -15.0, observation_deg: 60.0, azimuth_deg: 0.0, lab: [109.08911226829272, -0.47830134783610756, -0.9255579710700346], lch: [109.08911226829272, 1.041839592813172, 242.67139889797812], xyz: [120.58745431699265, 125.3962542128045, 104.791742981822], srgb_hex: '#ffffff'}
+                  - {aspecular_deg: 15.0, observation_deg: 30.0, azimuth_deg: 0.0, lab: [104.63715940734505, -0.457601422631404, -0.8816851894472233], lch: [104.63715940734505, 0.9933618853594448, 242.5703388160934], xyz: [108.16733370533903, 112.47845436377494, 93.9817771774847], srgb_hex: '#ffffff'}
+                  - {aspecular_deg: 25.0, observation_deg: 20.0, azimuth_deg: 0.0, lab: [99.30688426309686, -0.4367260843886611, -0.8408162026259935], lch: [99.30688426309686, 0.9474711390769894, 242.55230539459023], xyz: [94.45397749940037, 98.2181486423934, 82.06416926907646], srgb_hex: '#fcfdff'}
+                  - {aspecular_deg: 45.0, observation_deg: 0.0, azimuth_deg: 0.0, lab: [83.42213551604017, -0.3760038135795507, -0.7233775674629905], lch: [83.42213551604017, 0.8152631311024919, 242.5350784863557], xyz: [60.54879452899755, 62.96153303775458, 52.604750244121156], srgb_hex: '#cfd0d1'}
+                  - {aspecular_deg: 75.0, observation_deg: 30.0, azimuth_deg: 180.0, lab: [51.25131783525292, -0.2542392701340157, -0.4890306213922724], lch: [51.25131783525292, 0.5511701689474758, 242.53079341254733], xyz: [18.739546528890127, 19.486257153088197, 16.28077181070884], srgb_hex: '#797a7b'}
+                  - {aspecular_deg: 110.0, observation_deg: 65.0, azimuth_deg: 180.0, lab: [18.693905320008454, -0.13115815800920916, -0.2522835081974817], lch: [18.693905320008454, 0.2843403434632474, 242.53080053396738], xyz: [2.5728605404761575, 2.675380758031796, 2.2352811940172694], srgb_hex: '#2d2e2e'}
+                plan:
+                  model: physical
+                  light: collimated
+                  geometries: 6
+                  wavelengths: 39
+                  roughness: isotropic
+                  varnish: constant
+                  tolerance: 0.0001
+                  collimated_geometries: 6
+                  skipped_integrals: 0
+                  integrated_geometries: 0
+                  quadrature_points: 6
+                  max_estimated_rel_error: 0.0
+                  converged: true
+                  lobe_width_deg: 34.37746770784939
+                  compute_ms: 0.236988
+                  skipped_wavelengths_nm: [770.0, 780.0]
+                  skipped_wavelengths_reason: their illuminant × observer weights change X, Y and Z by less than a tenth of the tolerance, relative to the white
+            application/x-cgats:
+              schema:
+                type: string
+                description: CGATS.17 text (UTF-8), laid out as described above.
+              example: |
+                CGATS.17
+                ORIGINATOR "Glint 0.1.0"
+                CREATED "2026-12-14T07:02:30Z"
+                DESCRIPTOR "Glint /v1/multiangle: 45° incidence, aspecular angles -15, 15, 25, 45, 75, 110"
+                KEYWORD "ILLUMINATION_NAME"
+                ILLUMINATION_NAME "D50"
+                KEYWORD "OBSERVER_ANGLE"
+                OBSERVER_ANGLE "2"
+                KEYWORD "WEIGHTING_FUNCTION"
+                WEIGHTING_FUNCTION "integrate, 1 nm"
+                KEYWORD "FLOP_INDEX"
+                FLOP_INDEX "8.4028"
+                NUMBER_OF_FIELDS 12
+                BEGIN_DATA_FORMAT
+                SAMPLE_ID SAMPLE_NAME ASPECULAR_DEG INCIDENCE_DEG OBSERVATION_DEG AZIMUTH_DEG XYZ_X XYZ_Y XYZ_Z LAB_L LAB_A LAB_B
+                END_DATA_FORMAT
+                NUMBER_OF_SETS 6
+                BEGIN_DATA
+                1 "45as-15" -15.000000 45.000000 60.000000 0.000000 120.587454 125.396254 104.791743 109.089112 -0.478301 -0.925558
+                2 "45as15" 15.000000 45.000000 30.000000 0.000000 108.167334 112.478454 93.981777 104.637159 -0.457601 -0.881685
+                3 "45as25" 25.000000 45.000000 20.000000 0.000000 94.453977 98.218149 82.064169 99.306884 -0.436726 -0.840816
+                4 "45as45" 45.000000 45.000000 0.000000 0.000000 60.548795 62.961533 52.604750 83.422136 -0.376004 -0.723378
+                5 "45as75" 75.000000 45.000000 30.000000 180.000000 18.739547 19.486257 16.280772 51.251318 -0.254239 -0.489031
+                6 "45as110" 110.000000 45.000000 65.000000 180.000000 2.572861 2.675381 2.235281 18.693905 -0.131158 -0.252284
+                END_DATA
+        '400':
+          $ref: '#/components/responses/InvalidJson'
+        '405':
+          $ref: '#/components/responses/MethodNotAllowed'
+        '413':
+          $ref: '#/components/responses/RequestTooLarge'
+        '422':
+          $ref: '#/components/responses/ColorUnprocessable'
+        '500':
+          $ref: '#/components/responses/Internal'
+        '503':
+          $ref: '#/components/responses/Overloaded'
+
+  /v1/difference:
+    post:
+      tags: [color]
+      operationId: computeDifference
+      summary: Colour differences CIEDE2000 and CIE 1976 ΔE*ab of CIELAB pairs.
+      description: |
+        For every pair, ΔE₀₀ (CIEDE2000, CIE 142:2001, with the parametric
+        factors k_L = k_C = k_H = 1) and ΔE*ab (CIE 1976, the Euclidean
+        distance in L*a*b*), in the order of `pairs`. Both depend only on the
+        L*a*b* values, not on the white they are relative to. L* is not
+        limited to [0, 100] (the L* > 100 of metal highlights are accepted).
+
+        Between 1 and 100 000 pairs; the 4 MiB body limit (413) may bind
+        first. The response is always JSON (`format` and `Accept` are
+        ignored).
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/DifferenceRequest'
+            examples:
+              sharma-pairs:
+                summary: Two pairs of Sharma, Wu & Dalal (2005), Table 1 (pairs 1 and 25; ΔE₀₀ = 2.0425 and 1.2644)
+                value:
+                  pairs:
+                    - lab1: [50.0, 2.6772, -79.7751]
+                      lab2: [50.0, 0.0, -82.7485]
+                    - lab1: [60.2574, -34.0099, 36.2677]
+                      lab2: [60.4626, -34.1751, 39.4387]
+              highlight-against-flop:
+                summary: A metallic highlight (L* > 100) against its flop colour
+                value:
+                  pairs:
+                    - lab1: [109.09, -0.48, -0.93]
+                      lab2: [18.69, -0.13, -0.25]
+      responses:
+        '200':
+          description: One difference per pair, in request order.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/DifferenceResponse'
+              example:
+                results:
+                  - de2000: 2.0424596801565738
+                    de76: 4.001063283678486
+                  - de2000: 1.2644200135991919
+                    de76: 3.1819238017275016
+        '400':
+          $ref: '#/components/responses/InvalidJson'
+        '405':
+          $ref: '#/components/responses/MethodNotAllowed'
+        '413':
+          $ref: '#/components/responses/RequestTooLarge'
+        '422':
+          $ref: '#/components/responses/DifferenceUnprocessable'
+        '500':
+          $ref: '#/components/responses/Internal'
+        '503':
+          $ref: '#/components/responses/Overloaded'
+
 components:
   responses:
     InvalidJson:
@@ -443,6 +927,100 @@ components:
             error:
               code: internal
               message: internal error; it has been logged
+
+    ColorUnprocessable:
+      description: |
+        The body (or the `format` query parameter) is not a valid colour
+        request. `error.code` is one of:
+        * `invalid_parameter` — a field is missing, unknown, of the wrong
+          type or out of range (also a body that is not an object, with
+          `field` = ""). In particular: `format` other than `json` or
+          `cgats` (field `format`); an unknown `illuminant` or `observer`
+          name; a custom SPD that is malformed, has a negative value, does
+          not cover the colour range (all of 380–780 nm for `astm-e308`) or
+          has no power where ȳ > 0 (field `illuminant`…); a colour grid with
+          a wavelength outside 380–780 nm (the CIE tables' range; this is
+          `invalid_parameter`, not `wavelength_out_of_range`), with fewer
+          than two wavelengths or not strictly ascending, or, for
+          `astm-e308`, not a regular 10 or 20 nm grid starting at
+          380 + k·step (field `wavelengths_nm`);
+        * `unknown_metal` — `material.metal` names no metal of the database
+          (the message lists the known ids);
+        * `wavelength_out_of_range` — a wavelength of the colour grid lies
+          outside the material's n, κ table (the message names the table's
+          range; `field` = `wavelengths_nm`).
+      content:
+        application/json:
+          schema:
+            $ref: '#/components/schemas/Error'
+          examples:
+            unknown_format:
+              value:
+                error:
+                  code: invalid_parameter
+                  message: "unknown format 'xml'; allowed: json, cgats"
+                  field: format
+            outside_cie_tables:
+              value:
+                error:
+                  code: invalid_parameter
+                  message: colour wavelengths must lie within 380–780 nm, where the CIE 1 nm tables are defined (got 360 nm)
+                  field: wavelengths_nm
+            astm_e308_grid:
+              value:
+                error:
+                  code: invalid_parameter
+                  message: astm-e308 needs wavelengths on a regular 10 or 20 nm grid starting at a multiple of the interval (e.g. 380, 390, …, 780); got 81 samples from 380 to 780 nm
+                  field: wavelengths_nm
+            illuminant_range:
+              value:
+                error:
+                  code: invalid_parameter
+                  message: the illuminant SPD covers 400–700 nm but the colour range is 380–780 nm; it must cover the whole range
+                  field: illuminant
+            unknown_metal:
+              value:
+                error:
+                  code: unknown_metal
+                  message: 'unknown metal ''zz''; known ids: fe, al, cr, … (GET /v1/metals lists them), or send your own table as {"nk": ...}'
+                  field: material.metal
+            wavelength_out_of_range:
+              value:
+                error:
+                  code: wavelength_out_of_range
+                  message: wavelength 380 nm is outside the table of 'custom', which covers 400–700 nm; tables are not extrapolated
+                  field: wavelengths_nm
+    DifferenceUnprocessable:
+      description: |
+        `invalid_parameter`: `pairs` is missing, not a list, empty or longer
+        than 100 000; a pair has a member other than `lab1`, `lab2`; or a
+        colour is not exactly three numbers in [−1000, 1000] (`field` names
+        it, e.g. `pairs[3].lab2`).
+      content:
+        application/json:
+          schema:
+            $ref: '#/components/schemas/Error'
+          example:
+            error:
+              code: invalid_parameter
+              message: 'pairs[0].lab1 must have exactly three numbers [L*, a*, b*]'
+              field: pairs[0].lab1
+
+  parameters:
+    Format:
+      name: format
+      in: query
+      required: false
+      description: |
+        Response format: `json` (`application/json`) or `cgats` (CGATS.17
+        text, `application/x-cgats; charset=utf-8`). When present it wins
+        over the `Accept` header; when absent, an `Accept` header containing
+        `application/x-cgats` selects CGATS and anything else JSON. Any other
+        value is 422 `invalid_parameter` with `field` = `format`.
+      schema:
+        type: string
+        enum: [json, cgats]
+      example: cgats
 
   schemas:
     # ------------------------------------------------------------------ errors
@@ -1206,3 +1784,391 @@ components:
           type: number
           minimum: 0
           description: Time spent computing, milliseconds.
+
+    # ---------------------------------------------------------- /v1/color
+    Illuminant:
+      description: |
+        The illuminant of the colour: a CIE standard illuminant by name
+        (1 nm tables of CIE 15:2018, 380–780 nm) or a measured SPD. Default
+        `D50`, the graphic-arts illuminant of ISO 13655.
+      default: D50
+      oneOf:
+        - type: string
+          title: Standard
+          description: |
+            `D50`, `D65`, `A` (tungsten, 2856 K), `E` (equal energy), `F2`
+            (cool white fluorescent), `F7` (broadband daylight fluorescent),
+            `F11` (narrow-band white fluorescent).
+          enum: [D50, D65, A, E, F2, F7, F11]
+        - $ref: '#/components/schemas/CustomIlluminant'
+    CustomIlluminant:
+      type: object
+      title: Custom SPD
+      description: |
+        A relative spectral power distribution, interpolated linearly onto
+        1 nm and never extrapolated: it must cover the colour range
+        [start, stop] of `wavelengths_nm` (`integrate`) or all of 380–780 nm
+        (`astm-e308`), and have some power where ȳ > 0 (422
+        `invalid_parameter`, field `illuminant`, otherwise). Its scale is
+        irrelevant (Y is normalised to 100). The response names it `custom`.
+      required: [wavelengths_nm, values]
+      additionalProperties: false
+      properties:
+        wavelengths_nm:
+          type: array
+          description: Strictly ascending wavelengths, nm, each finite and > 0; at least 2, as many as `values`.
+          minItems: 2
+          items:
+            type: number
+            exclusiveMinimum: 0
+        values:
+          type: array
+          description: Relative power at each wavelength, ≥ 0.
+          minItems: 2
+          items:
+            type: number
+            minimum: 0
+    Observer:
+      type: string
+      description: The CIE standard colorimetric observer, 1 nm tables 380–780 nm. `CIE1931_2` (default) is the 2° observer, `CIE1964_10` the 10° observer.
+      enum: [CIE1931_2, CIE1964_10]
+      default: CIE1931_2
+    ColorMethod:
+      type: string
+      description: |
+        `integrate` (default): β interpolated linearly onto 1 nm over
+        [start, stop] and summed with the 1 nm tables; any ascending grid
+        within 380–780 nm. `astm-e308`: the ASTM E308 (E2022) weighting
+        factors of a 10 or 20 nm interval; the grid must be regular, of step
+        10 or 20 nm, starting at 380 + k·step nm.
+      enum: [integrate, astm-e308]
+      default: integrate
+    ColorWavelengths:
+      description: |
+        The colour grid, nm: where the BRDF is evaluated. A list (strictly
+        ascending, at least 2) or a Range (start < stop), every wavelength
+        within 380–780 nm, the range of the CIE 1 nm tables (422
+        `invalid_parameter`, field `wavelengths_nm`, otherwise), and within
+        the material's table (422 `wavelength_out_of_range` otherwise).
+        Default 380–780 nm every 4 nm for D50, D65, A, E, F2 and F7, every
+        2 nm for F11 and custom SPDs, every 10 nm with `astm-e308`: the
+        cheapest step whose worst ΔE₀₀ against the 1 nm result stays below
+        0.05 over every database metal (BENCHMARKS.md, colour grid sweep).
+        `astm-e308` needs a regular 10 or 20 nm grid starting at 380 + k·step.
+      allOf:
+        - $ref: '#/components/schemas/Wavelengths'
+        - minItems: 2
+          items:
+            minimum: 380
+            maximum: 780
+          properties:
+            start: {minimum: 380, maximum: 780}
+            stop: {minimum: 380, maximum: 780}
+    ColorRequest:
+      type: object
+      description: |
+        The scene (`material`, `roughness`, `varnish`, `light`, `model`,
+        `tolerance`, `precision`, as for POST /v1/brdf) plus `geometry` and
+        the colour settings. Members other than these are refused (422);
+        `null` members count as absent. `tolerance` also sets which
+        wavelengths are negligible (a tenth of it; see the plan).
+      required: [material, roughness, geometry]
+      additionalProperties: false
+      properties:
+        material:
+          $ref: '#/components/schemas/Material'
+        roughness:
+          $ref: '#/components/schemas/Roughness'
+        varnish:
+          $ref: '#/components/schemas/Varnish'
+        light:
+          $ref: '#/components/schemas/Light'
+        model:
+          $ref: '#/components/schemas/Model'
+        tolerance:
+          $ref: '#/components/schemas/Tolerance'
+        precision:
+          $ref: '#/components/schemas/Precision'
+        geometry:
+          $ref: '#/components/schemas/Geometry'
+        illuminant:
+          $ref: '#/components/schemas/Illuminant'
+        observer:
+          $ref: '#/components/schemas/Observer'
+        wavelengths_nm:
+          $ref: '#/components/schemas/ColorWavelengths'
+        method:
+          $ref: '#/components/schemas/ColorMethod'
+        include_spectrum:
+          type: boolean
+          description: Evaluate every wavelength of the grid (none is skipped) and return `radiance_factor` per result (and the SPECTRAL_NM_xxx columns in CGATS).
+          default: false
+    Xyz:
+      type: array
+      description: CIE X, Y, Z, on the scale where the perfect diffuser has Y = 100; Y > 100 near the mirror direction of glossy metal is valid.
+      minItems: 3
+      maxItems: 3
+      items:
+        type: number
+    Lab:
+      type: array
+      description: CIE 1976 L*, a*, b*, relative to `white_xyz`; L* > 100 is valid where Y exceeds the white's.
+      minItems: 3
+      maxItems: 3
+      items:
+        type: number
+    Lch:
+      type: array
+      description: L*, C*ab, h_ab (hue angle in degrees, in [0, 360); 0 for a neutral colour).
+      minItems: 3
+      maxItems: 3
+      prefixItems:
+        - type: number
+        - type: number
+          minimum: 0
+        - type: number
+          minimum: 0
+          maximum: 360
+    SrgbHex:
+      type: string
+      description: '`#rrggbb` of the encoded, clipped sRGB components (lowercase hex).'
+      pattern: '^#[0-9a-f]{6}$'
+      examples: ['#cfd0d1']
+    ColorPlan:
+      description: The Plan of POST /v1/brdf (for the wavelengths evaluated) plus the wavelengths skipped.
+      allOf:
+        - $ref: '#/components/schemas/Plan'
+        - type: object
+          required: [skipped_wavelengths_nm, skipped_wavelengths_reason]
+          properties:
+            wavelengths:
+              type: integer
+              minimum: 1
+              description: Number of wavelengths evaluated per geometry (the grid minus `skipped_wavelengths_nm`).
+            skipped_wavelengths_nm:
+              type: array
+              description: |
+                Wavelengths of the grid that were not evaluated because their
+                illuminant × observer weights are negligible: together they
+                change each of X, Y, Z by at most a tenth of `tolerance`,
+                relative to the white. Always empty with `include_spectrum`.
+              items:
+                type: number
+            skipped_wavelengths_reason:
+              type: string
+              description: The skipping rule, in words.
+    ColorViewing:
+      type: object
+      description: What the colours are taken under (common to /v1/color and /v1/multiangle).
+      required: [illuminant, observer, method, white_xyz, wavelengths_nm]
+      properties:
+        illuminant:
+          type: string
+          description: The illuminant's name, or `custom` for a measured SPD.
+          enum: [D50, D65, A, E, F2, F7, F11, custom]
+        observer:
+          type: string
+          enum: [CIE1931_2, CIE1964_10]
+        method:
+          type: string
+          enum: [integrate, astm-e308]
+        white_xyz:
+          allOf:
+            - $ref: '#/components/schemas/Xyz'
+          description: XYZ of the perfect diffuser (β ≡ 1) under this illuminant, observer, method and grid; Y = 100. The reference white of CIELAB and the source white of the Bradford adaptation to D65.
+        wavelengths_nm:
+          type: array
+          description: The colour grid, nm (a Range expanded), including any skipped wavelengths; `radiance_factor[j]` belongs to `wavelengths_nm[j]`.
+          items:
+            type: number
+    ColorResponse:
+      allOf:
+        - $ref: '#/components/schemas/ColorViewing'
+        - type: object
+          required: [results, plan]
+          properties:
+            results:
+              type: array
+              description: One entry per geometry, in request order (a scan expanded incidence outermost, azimuth innermost).
+              items:
+                $ref: '#/components/schemas/ColorResult'
+            plan:
+              $ref: '#/components/schemas/ColorPlan'
+    ColorResult:
+      type: object
+      required: [incidence_deg, observation_deg, azimuth_deg, xyz, lab, lch, srgb, srgb_hex, srgb_linear, in_gamut]
+      properties:
+        incidence_deg:
+          type: number
+          description: Incidence ψ (of the central ray for extended and point sources), degrees.
+        observation_deg:
+          type: number
+          description: Observation θ, degrees.
+        azimuth_deg:
+          type: number
+          description: Azimuth φ, degrees (0 when the request omitted it).
+        xyz:
+          $ref: '#/components/schemas/Xyz'
+        lab:
+          $ref: '#/components/schemas/Lab'
+        lch:
+          $ref: '#/components/schemas/Lch'
+        srgb:
+          type: array
+          description: sRGB (IEC 61966-2-1, Bradford-adapted to D65), encoded with the sRGB transfer function after clipping the linear components to [0, 1].
+          minItems: 3
+          maxItems: 3
+          items:
+            type: number
+            minimum: 0
+            maximum: 1
+        srgb_hex:
+          $ref: '#/components/schemas/SrgbHex'
+        srgb_linear:
+          type: array
+          description: Linear sRGB components, unclipped (< 0 outside the gamut, > 1 for highlights brighter than the white).
+          minItems: 3
+          maxItems: 3
+          items:
+            type: number
+        in_gamut:
+          type: boolean
+          description: True when every linear component lies in [0, 1] (to 10⁻⁹), i.e. `srgb` is not clipped.
+        radiance_factor:
+          type: array
+          description: Only with `include_spectrum`. β(λ) = π·BRDF(λ) at each wavelength of `wavelengths_nm` (1 is the perfect diffuser; > 1 near the mirror direction). Excludes the varnish's mirror reflection.
+          items:
+            type: number
+            minimum: 0
+
+    # ----------------------------------------------------- /v1/multiangle
+    MultiangleRequest:
+      type: object
+      description: |
+        The scene (as for POST /v1/brdf) plus the colour settings of POST
+        /v1/color. No `geometry` (the six geometries are fixed) and no
+        `include_spectrum`: either is refused (422). `null` members count as
+        absent.
+      required: [material, roughness]
+      additionalProperties: false
+      properties:
+        material:
+          $ref: '#/components/schemas/Material'
+        roughness:
+          $ref: '#/components/schemas/Roughness'
+        varnish:
+          $ref: '#/components/schemas/Varnish'
+        light:
+          $ref: '#/components/schemas/Light'
+        model:
+          $ref: '#/components/schemas/Model'
+        tolerance:
+          $ref: '#/components/schemas/Tolerance'
+        precision:
+          $ref: '#/components/schemas/Precision'
+        illuminant:
+          $ref: '#/components/schemas/Illuminant'
+        observer:
+          $ref: '#/components/schemas/Observer'
+        wavelengths_nm:
+          $ref: '#/components/schemas/ColorWavelengths'
+        method:
+          $ref: '#/components/schemas/ColorMethod'
+    MultiangleResponse:
+      allOf:
+        - $ref: '#/components/schemas/ColorViewing'
+        - type: object
+          required: [incidence_deg, flop_index, results, plan]
+          properties:
+            incidence_deg:
+              type: number
+              const: 45
+              description: The incidence of every geometry, degrees.
+            flop_index:
+              type: [number, 'null']
+              minimum: 0
+              description: FI = 2.69 (L*₁₅ − L*₁₁₀)^1.11 / (L*₄₅)^0.86; `null` when undefined (L*₁₅ < L*₁₁₀, or L*₄₅ ≤ 0).
+            flop_index_note:
+              type: string
+              description: Present only when `flop_index` is null; says why it is undefined.
+            results:
+              type: array
+              description: The six aspecular angles, in the order −15, 15, 25, 45, 75, 110.
+              minItems: 6
+              maxItems: 6
+              items:
+                $ref: '#/components/schemas/MultiangleResult'
+            plan:
+              $ref: '#/components/schemas/ColorPlan'
+    MultiangleResult:
+      type: object
+      required: [aspecular_deg, observation_deg, azimuth_deg, lab, lch, xyz, srgb_hex]
+      properties:
+        aspecular_deg:
+          type: number
+          enum: [-15, 15, 25, 45, 75, 110]
+          description: Aspecular angle γ, degrees from the mirror direction towards the light.
+        observation_deg:
+          type: number
+          description: θ = |45 − γ|, degrees.
+        azimuth_deg:
+          type: number
+          enum: [0, 180]
+          description: φ = 0 when 45 − γ ≥ 0 (forward side), else 180 (the light's side).
+        lab:
+          $ref: '#/components/schemas/Lab'
+        lch:
+          $ref: '#/components/schemas/Lch'
+        xyz:
+          $ref: '#/components/schemas/Xyz'
+        srgb_hex:
+          $ref: '#/components/schemas/SrgbHex'
+
+    # ----------------------------------------------------- /v1/difference
+    LabTriple:
+      type: array
+      description: '[L*, a*, b*], each in [−1000, 1000].'
+      minItems: 3
+      maxItems: 3
+      items:
+        type: number
+        minimum: -1000
+        maximum: 1000
+    DifferenceRequest:
+      type: object
+      required: [pairs]
+      additionalProperties: false
+      properties:
+        pairs:
+          type: array
+          description: The pairs to compare, 1 to 100 000.
+          minItems: 1
+          maxItems: 100000
+          items:
+            type: object
+            required: [lab1, lab2]
+            additionalProperties: false
+            properties:
+              lab1:
+                $ref: '#/components/schemas/LabTriple'
+              lab2:
+                $ref: '#/components/schemas/LabTriple'
+    DifferenceResponse:
+      type: object
+      required: [results]
+      properties:
+        results:
+          type: array
+          description: One entry per pair, in request order.
+          items:
+            type: object
+            required: [de2000, de76]
+            properties:
+              de2000:
+                type: number
+                minimum: 0
+                description: CIEDE2000 ΔE₀₀ with k_L = k_C = k_H = 1 (symmetric in the two colours).
+              de76:
+                type: number
+                minimum: 0
+                description: CIE 1976 ΔE*ab, the Euclidean distance in L*a*b*.

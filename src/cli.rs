@@ -33,7 +33,8 @@ pub enum Command {
         data: Option<PathBuf>,
     },
     /// Answer one request body from standard input on standard output,
-    /// with the same JSON (and errors) as the HTTP endpoint.
+    /// with the same JSON (and errors) as the HTTP endpoint, e.g.
+    /// `glint eval brdf < request.json`.
     Eval {
         /// Which endpoint's request the body is.
         endpoint: Endpoint,
@@ -48,6 +49,12 @@ pub enum Command {
 pub enum Endpoint {
     /// POST /v1/brdf.
     Brdf,
+    /// POST /v1/color.
+    Color,
+    /// POST /v1/multiangle.
+    Multiangle,
+    /// POST /v1/difference.
+    Difference,
 }
 
 /// The embedded database, extended by `--data DIR` when given.
@@ -110,10 +117,17 @@ pub fn run(cli: Cli) -> i32 {
                 return 2;
             }
             let limits = Limits::default();
+            let cancel = AtomicBool::new(false);
+            let json = api::color::Format::Json;
             let result = match endpoint {
-                Endpoint::Brdf => {
-                    api::response::brdf_json(&body, &db, &limits, &AtomicBool::new(false))
+                Endpoint::Brdf => api::response::brdf_json(&body, &db, &limits, &cancel),
+                Endpoint::Color => {
+                    api::color::color_response(&body, &db, &limits, json, &cancel).map(|r| r.0)
                 }
+                Endpoint::Multiangle => {
+                    api::color::multiangle_response(&body, &db, &limits, json, &cancel).map(|r| r.0)
+                }
+                Endpoint::Difference => api::color::difference_response(&body),
             };
             let mut stdout = std::io::stdout().lock();
             match result {

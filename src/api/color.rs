@@ -285,7 +285,14 @@ fn spectral_fields(v: &Viewing) -> Vec<String> {
     v.weights
         .wavelengths_nm
         .iter()
-        .map(|l| format!("SPECTRAL_NM_{:03}", l.round() as i64))
+        .map(|&l| {
+            if l.fract() == 0.0 {
+                format!("SPECTRAL_NM_{l:03}")
+            } else {
+                // Sub-nanometre grids keep distinct column names.
+                format!("SPECTRAL_NM_{l:.2}")
+            }
+        })
         .collect()
 }
 
@@ -457,7 +464,7 @@ pub fn multiangle_response(
             v["flop_index"] = serde_json::json!(fi);
             if fi.is_none() {
                 v["flop_index_note"] =
-                    "undefined: L*15 is not above L*110 (no flop) or L*45 is not positive".into();
+                    "undefined: L*15 is below L*110 (no flop) or L*45 is not positive".into();
             }
             v["results"] = Value::Array(rows);
             v["plan"] = plan_json(&plan, &skipped);

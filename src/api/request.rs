@@ -219,7 +219,7 @@ fn parse_material(obj: &Obj, db: &Database) -> Result<Material, ApiError> {
                 format!("material.n = {n}: n must be > 0 and ≤ {MAX_INDEX}"),
             ));
         }
-        if !(kappa >= 0.0 && kappa <= MAX_INDEX) {
+        if !(0.0..=MAX_INDEX).contains(&kappa) {
             return Err(ApiError::invalid(
                 "material.k",
                 format!("material.k = {kappa}: κ must be ≥ 0 and ≤ {MAX_INDEX}"),
@@ -506,7 +506,7 @@ fn axis(v: &Value, path: &str, lo: f64, hi: f64, what: &str) -> Result<(f64, f64
                     format!("{path}: start = {start} must not exceed stop = {stop}"),
                 ));
             }
-            if !(step > 0.0) {
+            if step <= 0.0 {
                 return Err(ApiError::invalid(
                     o.field("step"),
                     format!("{path}.step = {step} must be > 0"),

@@ -186,6 +186,39 @@ mod tests {
                 "{ill:?} {obs:?}: {w:?}"
             );
         }
+        // Chromaticities to four decimals (CIE 15:2018 Table 9.1:
+        // D65 2° 0.31272, 0.32903; 10° 0.31382, 0.33098; D50 2° 0.34567,
+        // 0.35851; 10° 0.34773, 0.35952).
+        let chromaticities = [
+            (
+                StandardIlluminant::D65,
+                Observer::Cie1931,
+                [0.31272, 0.32903],
+            ),
+            (
+                StandardIlluminant::D65,
+                Observer::Cie1964,
+                [0.31382, 0.33098],
+            ),
+            (
+                StandardIlluminant::D50,
+                Observer::Cie1931,
+                [0.34567, 0.35851],
+            ),
+            (
+                StandardIlluminant::D50,
+                Observer::Cie1964,
+                [0.34773, 0.35952],
+            ),
+        ];
+        for (ill, obs, [x, y]) in chromaticities {
+            let w = white(ill, obs);
+            let sum = w[0] + w[1] + w[2];
+            assert!(
+                (w[0] / sum - x).abs() < 5e-5 && (w[1] / sum - y).abs() < 5e-5,
+                "{ill:?} {obs:?}: {w:?}"
+            );
+        }
         // E: X = Y = Z for both observers, to the tables' normalisation.
         let e = white(StandardIlluminant::E, Observer::Cie1931);
         assert!(

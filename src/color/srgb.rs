@@ -124,7 +124,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn d65_white_is_sRGB_white() {
+    fn d65_white_is_srgb_white() {
         let white = [95.047, 100.0, 108.883];
         let s = xyz_to_srgb(white, white);
         for v in s.encoded {

@@ -158,7 +158,7 @@ fn check_samples(wavelengths_nm: &[f64]) -> Result<(), WeightsError> {
         }
     }
     for &l in wavelengths_nm {
-        if l < TABLE_RANGE_NM[0] || l > TABLE_RANGE_NM[1] {
+        if !(TABLE_RANGE_NM[0]..=TABLE_RANGE_NM[1]).contains(&l) {
             return Err(WeightsError::OutsideTables(l));
         }
     }
@@ -204,7 +204,7 @@ fn normalised(
     mut weights: Vec<[f64; 3]>,
 ) -> Result<TristimulusWeights, WeightsError> {
     let sum_y: f64 = weights.iter().map(|w| w[1]).sum();
-    if !(sum_y > 0.0) {
+    if sum_y.is_nan() || sum_y <= 0.0 {
         return Err(WeightsError::Dark);
     }
     let k = 100.0 / sum_y;
@@ -311,8 +311,8 @@ pub fn astm_e308_weights(
     };
     let step = wavelengths_nm[1] - wavelengths_nm[0];
     let step_nm = match step {
-        s if s == 10.0 => 10usize,
-        s if s == 20.0 => 20usize,
+        10.0 => 10usize,
+        20.0 => 20usize,
         _ => return Err(grid_error()),
     };
     let offset = wavelengths_nm[0] - TABLE_RANGE_NM[0];
@@ -374,8 +374,8 @@ mod tests {
         for step in [1.0, 5.0, 10.0, 20.0] {
             let w = integrate_weights(&grid(380.0, 780.0, step), &d50, Observer::Cie1931).unwrap();
             let xyz = w.xyz(&vec![0.5; w.weights.len()]);
-            for k in 0..3 {
-                assert!((xyz[k] - w.white[k] / 2.0).abs() < 1e-12);
+            for (x, white) in xyz.iter().zip(w.white) {
+                assert!((x - white / 2.0).abs() < 1e-12);
             }
         }
     }
@@ -571,8 +571,8 @@ mod tests {
         // Dropping them changes a flat spectrum's XYZ by < 1e-5 of the white.
         let beta: Vec<f64> = keep.iter().map(|&k| if k { 1.0 } else { 0.0 }).collect();
         let xyz = w.xyz(&beta);
-        for k in 0..3 {
-            assert!((w.white[k] - xyz[k]).abs() <= 1e-5 * w.white[k] + 1e-12);
+        for (white, x) in w.white.iter().zip(xyz) {
+            assert!((white - x).abs() <= 1e-5 * white + 1e-12);
         }
     }
 

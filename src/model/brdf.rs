@@ -178,7 +178,7 @@ impl SpectralTerms {
         let varnish = match varnish {
             None => VarnishTerms::None,
             Some(v) if !v.is_dispersive() => match v.index_at(0.0) {
-                n if n == 1.0 => VarnishTerms::None,
+                1.0 => VarnishTerms::None,
                 n => VarnishTerms::Constant(n),
             },
             Some(_) => VarnishTerms::Dispersive(n_v),

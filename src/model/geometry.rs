@@ -239,11 +239,8 @@ mod tests {
         ] {
             let pair = Pair::in_plane_deg(psi, theta, phi);
             let naive = naive_h(psi, theta, phi);
-            for i in 0..3 {
-                assert!(
-                    (pair.h[i] - naive[i]).abs() < 1e-14,
-                    "{psi} {theta} {phi} {i}"
-                );
+            for (i, (h, n)) in pair.h.iter().zip(naive).enumerate() {
+                assert!((h - n).abs() < 1e-14, "{psi} {theta} {phi} {i}");
             }
         }
     }

@@ -10,6 +10,7 @@
 //! Reference: R. Piessens et al., *QUADPACK* (1983), routine QAG; nodes and
 //! weights from there (15-point Kronrod extension of the 7-point Gauss rule).
 
+#[allow(clippy::excessive_precision)] // the published digits, rounded by the compiler
 /// Kronrod nodes on [0, 1] (the rule is symmetric); odd indices 1, 3, 5 and
 /// the centre (index 7) are the Gauss nodes.
 const XGK: [f64; 8] = [
@@ -22,6 +23,7 @@ const XGK: [f64; 8] = [
     0.207_784_955_007_898_467_600_689_403_773_245,
     0.000_000_000_000_000_000_000_000_000_000_000,
 ];
+#[allow(clippy::excessive_precision)]
 /// Kronrod weights, paired with `XGK`.
 const WGK: [f64; 8] = [
     0.022_935_322_010_529_224_963_732_008_058_970,
@@ -33,6 +35,7 @@ const WGK: [f64; 8] = [
     0.204_432_940_075_298_892_414_161_999_234_649,
     0.209_482_141_084_727_828_012_999_174_891_714,
 ];
+#[allow(clippy::excessive_precision)]
 /// Gauss weights for the nodes XGK[1], XGK[3], XGK[5], XGK[7].
 const WG: [f64; 4] = [
     0.129_484_966_168_869_693_270_611_432_679_082,

@@ -315,8 +315,11 @@ impl Database {
     }
 }
 
+/// The columns of a table: wavelengths (nm), n, κ.
+pub type Columns = (Vec<f64>, Vec<f64>, Vec<f64>);
+
 /// Parses and validates a `wavelength_nm,n,k` table.
-pub fn parse_table(file: &str, text: &str) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>), DataError> {
+pub fn parse_table(file: &str, text: &str) -> Result<Columns, DataError> {
     let malformed = |line: usize, message: String| DataError::Malformed {
         file: file.to_string(),
         line,
