@@ -249,6 +249,19 @@ fn plan_json(plan: &Plan, skipped: &[f64]) -> Value {
     p
 }
 
+/// The colour fields of every CGATS data set, after the sample and geometry.
+const CGATS_COLOR_FIELDS: [&str; 6] = ["XYZ_X", "XYZ_Y", "XYZ_Z", "LAB_L", "LAB_A", "LAB_B"];
+
+/// SAMPLE_ID, SAMPLE_NAME, the given geometry fields, then the colour fields.
+fn cgats_fields(geometry: &[&str]) -> Vec<String> {
+    ["SAMPLE_ID", "SAMPLE_NAME"]
+        .iter()
+        .chain(geometry)
+        .chain(&CGATS_COLOR_FIELDS)
+        .map(|f| f.to_string())
+        .collect()
+}
+
 /// Common CGATS header keywords.
 fn cgats_header(v: &Viewing, descriptor: String) -> Vec<(String, String)> {
     let now = std::time::SystemTime::now()
@@ -342,21 +355,7 @@ pub fn color_response(
             ))
         }
         Format::Cgats => {
-            let mut fields: Vec<String> = [
-                "SAMPLE_ID",
-                "SAMPLE_NAME",
-                "INCIDENCE_DEG",
-                "OBSERVATION_DEG",
-                "AZIMUTH_DEG",
-                "XYZ_X",
-                "XYZ_Y",
-                "XYZ_Z",
-                "LAB_L",
-                "LAB_A",
-                "LAB_B",
-            ]
-            .map(String::from)
-            .to_vec();
+            let mut fields = cgats_fields(&["INCIDENCE_DEG", "OBSERVATION_DEG", "AZIMUTH_DEG"]);
             let mut keywords = cgats_header(&viewing, "Glint /v1/color: colour of the scene per geometry (Y = 100 for the perfect diffuser)".into());
             if include_spectrum {
                 fields.extend(spectral_fields(&viewing));
@@ -474,22 +473,12 @@ pub fn multiangle_response(
             ))
         }
         Format::Cgats => {
-            let fields = [
-                "SAMPLE_ID",
-                "SAMPLE_NAME",
+            let fields = cgats_fields(&[
                 "ASPECULAR_DEG",
                 "INCIDENCE_DEG",
                 "OBSERVATION_DEG",
                 "AZIMUTH_DEG",
-                "XYZ_X",
-                "XYZ_Y",
-                "XYZ_Z",
-                "LAB_L",
-                "LAB_A",
-                "LAB_B",
-            ]
-            .map(String::from)
-            .to_vec();
+            ]);
             let mut keywords = cgats_header(
                 &viewing,
                 "Glint /v1/multiangle: 45° incidence, aspecular angles -15, 15, 25, 45, 75, 110"

@@ -266,20 +266,39 @@ fn formatted(body: Vec<u8>, format: color::Format) -> Response {
     ([(header::CONTENT_TYPE, content_type)], body).into_response()
 }
 
+/// The signature shared by the colour answers (`/v1/color`, `/v1/multiangle`).
+type ColorAnswer = fn(
+    &[u8],
+    &Database,
+    &Limits,
+    color::Format,
+    &AtomicBool,
+) -> Result<(Vec<u8>, color::Format), ApiError>;
+
+async fn color_like(
+    state: AppState,
+    headers: HeaderMap,
+    uri: Uri,
+    body: Body,
+    answer: ColorAnswer,
+) -> Result<Response, ApiError> {
+    let format = negotiate(&headers, &uri)?;
+    let bytes = read_body(body, state.limits.max_body_bytes).await?;
+    let (db, limits) = (state.db.clone(), state.limits);
+    let (out, format) = compute(&state, move |cancel| {
+        answer(&bytes, &db, &limits, format, cancel)
+    })
+    .await?;
+    Ok(formatted(out, format))
+}
+
 async fn color(
     State(state): State<AppState>,
     headers: HeaderMap,
     uri: Uri,
     body: Body,
 ) -> Result<Response, ApiError> {
-    let format = negotiate(&headers, &uri)?;
-    let bytes = read_body(body, state.limits.max_body_bytes).await?;
-    let (db, limits) = (state.db.clone(), state.limits);
-    let (out, format) = compute(&state, move |cancel| {
-        color::color_response(&bytes, &db, &limits, format, cancel)
-    })
-    .await?;
-    Ok(formatted(out, format))
+    color_like(state, headers, uri, body, color::color_response).await
 }
 
 async fn multiangle(
@@ -288,14 +307,7 @@ async fn multiangle(
     uri: Uri,
     body: Body,
 ) -> Result<Response, ApiError> {
-    let format = negotiate(&headers, &uri)?;
-    let bytes = read_body(body, state.limits.max_body_bytes).await?;
-    let (db, limits) = (state.db.clone(), state.limits);
-    let (out, format) = compute(&state, move |cancel| {
-        color::multiangle_response(&bytes, &db, &limits, format, cancel)
-    })
-    .await?;
-    Ok(formatted(out, format))
+    color_like(state, headers, uri, body, color::multiangle_response).await
 }
 
 async fn difference(State(state): State<AppState>, body: Body) -> Result<Response, ApiError> {
