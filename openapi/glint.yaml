@@ -183,9 +183,12 @@ paths:
         what was computed, what was skipped and why.
 
         The body is read as JSON whatever its `Content-Type`. The response is
-        always `application/json` (the NumPy `application/x-npy` form of
-        API.md is not served yet). `precision: "fast"` is refused with 422
-        for now.
+        `application/json`, or, with `?format=npy` or `Accept:
+        application/x-npy`, one NumPy `.npy` array (format 1.0, `<f8`,
+        C order) of shape (geometries, wavelengths) in request order, the
+        wavelengths in the header `X-Glint-Wavelengths-Nm` (comma-separated)
+        and the plan as JSON in `X-Glint-Plan`; `varnish_specular` is only in
+        the JSON form. `precision: "fast"` is refused with 422 for now.
       requestBody:
         required: true
         content:
@@ -303,10 +306,26 @@ paths:
                       observation_deg: 60
                       azimuth_deg: 180
                   wavelengths_nm: [450, 550, 650]
+      parameters:
+        - $ref: '#/components/parameters/BrdfFormat'
       responses:
         '200':
           description: The BRDF values and the plan of the computation.
+          headers:
+            X-Glint-Wavelengths-Nm:
+              description: With the npy form only, the wavelengths (nm) of the array's columns, comma-separated.
+              schema:
+                type: string
+            X-Glint-Plan:
+              description: With the npy form only, the plan as JSON (non-ASCII characters escaped).
+              schema:
+                type: string
           content:
+            application/x-npy:
+              schema:
+                type: string
+                format: binary
+                description: NumPy .npy 1.0, dtype <f8, shape (geometries, wavelengths), C order.
             application/json:
               schema:
                 $ref: '#/components/schemas/BrdfResponse'
@@ -1007,6 +1026,18 @@ components:
               field: pairs[0].lab1
 
   parameters:
+    BrdfFormat:
+      name: format
+      in: query
+      required: false
+      description: |
+        Response format of /v1/brdf: `json` (default) or `npy`. When present
+        it wins over the `Accept` header (`application/x-npy` selects npy).
+        Any other value is 422 `invalid_parameter` with `field` = `format`.
+      schema:
+        type: string
+        enum: [json, npy]
+      example: npy
     Format:
       name: format
       in: query

@@ -821,3 +821,65 @@ async fn eval_cli_answers_like_the_endpoint_and_fails_like_it() {
     assert!(!ok);
     assert_eq!(cli["error"]["code"], "unknown_metal");
 }
+
+#[tokio::test]
+async fn npy_answer_holds_the_same_values_as_json() {
+    let s = start().await;
+    let body = json!({
+        "material": {"metal": "cu"}, "roughness": {"m": 0.2}, "varnish": {"index": 1.5},
+        "geometry": {"incidence_deg": 30, "observation_deg": {"start": 0, "stop": 80, "step": 20}, "azimuth_deg": {"start": 0, "stop": 90, "step": 90}},
+        "wavelengths_nm": [450, 550, 650]
+    });
+    let (_, json_answer) = s.post("/v1/brdf", &body).await;
+    for use_query in [false, true] {
+        let mut req = s.client.post(format!(
+            "{}/v1/brdf{}",
+            s.base,
+            if use_query { "?format=npy" } else { "" }
+        ));
+        if !use_query {
+            req = req.header("accept", "application/x-npy");
+        }
+        let r = req.body(body.to_string()).send().await.unwrap();
+        assert_eq!(r.status().as_u16(), 200);
+        assert_eq!(r.headers()["content-type"], "application/x-npy");
+        assert_eq!(r.headers()["x-glint-wavelengths-nm"], "450,550,650");
+        let plan: Value =
+            serde_json::from_str(r.headers()["x-glint-plan"].to_str().unwrap()).unwrap();
+        assert_eq!(plan["geometries"], 10);
+        assert!(
+            plan["skip_rule"].is_null(),
+            "collimated light has no skip rule"
+        );
+        let bytes = r.bytes().await.unwrap();
+        assert_eq!(&bytes[..6], b"\x93NUMPY");
+        let header_len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+        let header = std::str::from_utf8(&bytes[10..10 + header_len]).unwrap();
+        assert!(header.contains("'shape': (10, 3)"), "{header}");
+        let data: Vec<f64> = bytes[10 + header_len..]
+            .chunks_exact(8)
+            .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+            .collect();
+        let expected: Vec<f64> = json_answer["results"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|r| {
+                r["brdf"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|v| v.as_f64().unwrap())
+            })
+            .collect();
+        assert_eq!(data, expected);
+    }
+    let r = s
+        .client
+        .post(format!("{}/v1/brdf?format=csv", s.base))
+        .body(body.to_string())
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 422);
+}

@@ -222,15 +222,91 @@ async fn compute<T: Send + 'static>(
     }
 }
 
-async fn brdf(State(state): State<AppState>, body: Body) -> Result<Response, ApiError> {
+async fn brdf(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    uri: Uri,
+    body: Body,
+) -> Result<Response, ApiError> {
+    let npy = wants_npy(&headers, &uri)?;
     let bytes = read_body(body, state.limits.max_body_bytes).await?;
     let db = state.db.clone();
     let limits = state.limits;
-    let json = compute(&state, move |cancel| {
-        response::brdf_json(&bytes, &db, &limits, cancel)
+    let answer = compute(&state, move |cancel| {
+        response::brdf_answer(&bytes, &db, &limits, npy, cancel)
     })
     .await?;
-    Ok(([(header::CONTENT_TYPE, "application/json")], json).into_response())
+    Ok(match answer {
+        response::BrdfAnswer::Json(json) => {
+            ([(header::CONTENT_TYPE, "application/json")], json).into_response()
+        }
+        response::BrdfAnswer::Npy {
+            body,
+            wavelengths_nm,
+            plan,
+        } => {
+            let wavelengths = wavelengths_nm
+                .iter()
+                .map(f64::to_string)
+                .collect::<Vec<_>>()
+                .join(",");
+            let mut response =
+                ([(header::CONTENT_TYPE, "application/x-npy")], body).into_response();
+            let h = response.headers_mut();
+            // Numbers, and JSON with every non-ASCII character escaped: both
+            // are visible ASCII, which a header value always accepts.
+            for (name, value) in [
+                ("x-glint-wavelengths-nm", wavelengths),
+                ("x-glint-plan", ascii_json(&plan)),
+            ] {
+                match value.parse() {
+                    Ok(v) => {
+                        h.insert(name, v);
+                    }
+                    Err(e) => tracing::error!(cause = %e, name, "npy response header"),
+                }
+            }
+            response
+        }
+    })
+}
+
+/// JSON text with every non-ASCII character as a `\\uXXXX` escape (still
+/// the same JSON value).
+fn ascii_json(json: &str) -> String {
+    let mut out = String::with_capacity(json.len());
+    for c in json.chars() {
+        if c.is_ascii() {
+            out.push(c);
+        } else {
+            let mut units = [0u16; 2];
+            for unit in c.encode_utf16(&mut units) {
+                out.push_str(&format!("\\u{unit:04x}"));
+            }
+        }
+    }
+    out
+}
+
+/// `?format=npy` or `Accept: application/x-npy` for /v1/brdf.
+fn wants_npy(headers: &HeaderMap, uri: &Uri) -> Result<bool, ApiError> {
+    for pair in uri.query().unwrap_or("").split('&') {
+        if let Some(value) = pair.strip_prefix("format=") {
+            return match value {
+                "npy" => Ok(true),
+                "json" => Ok(false),
+                other => Err(ApiError::invalid(
+                    "format",
+                    format!("unknown format '{other}' for /v1/brdf; allowed: json, npy"),
+                )),
+            };
+        }
+    }
+    let accept = headers
+        .get(header::ACCEPT)
+        .and_then(|v| v.to_str().ok())
+        .unwrap_or("");
+    Ok(accept.contains("application/x-npy"))
 }
 
 /// The response format asked for: `?format=json|cgats` wins over `Accept`.

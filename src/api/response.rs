@@ -29,6 +29,23 @@ struct BrdfResult<'a> {
     varnish_specular: Option<&'a [f64]>,
 }
 
+/// A /v1/brdf answer in the format asked for.
+#[derive(Debug, Clone, PartialEq)]
+pub enum BrdfAnswer {
+    /// The JSON body of API.md.
+    Json(Vec<u8>),
+    /// A NumPy `.npy` array of shape (geometries, wavelengths), float64 in
+    /// request order, with the wavelengths and the plan for the headers.
+    Npy {
+        /// The .npy file.
+        body: Vec<u8>,
+        /// The wavelengths, nm.
+        wavelengths_nm: Vec<f64>,
+        /// The plan, as JSON.
+        plan: String,
+    },
+}
+
 /// Answers a /v1/brdf body with the JSON response bytes.
 pub fn brdf_json(
     body: &[u8],
@@ -36,13 +53,38 @@ pub fn brdf_json(
     limits: &Limits,
     cancel: &AtomicBool,
 ) -> Result<Vec<u8>, ApiError> {
+    match brdf_answer(body, db, limits, false, cancel)? {
+        BrdfAnswer::Json(bytes) => Ok(bytes),
+        BrdfAnswer::Npy { .. } => unreachable!("JSON was asked for"),
+    }
+}
+
+/// Answers a /v1/brdf body as JSON or, with `npy`, as a NumPy array.
+pub fn brdf_answer(
+    body: &[u8],
+    db: &Database,
+    limits: &Limits,
+    npy: bool,
+    cancel: &AtomicBool,
+) -> Result<BrdfAnswer, ApiError> {
     let map = parse_body(body)?;
     let request = parse_brdf(&map, db, limits)?;
     let job = &request.job;
     let output = job
         .run(cancel)
         .map_err(|_| ApiError::timeout(limits.timeout_s))?;
+    let serialise_error = |e: serde_json::Error| {
+        tracing::error!(cause = %e, "serialising the BRDF response");
+        ApiError::internal()
+    };
     let nl = job.terms.len();
+    if npy {
+        return Ok(BrdfAnswer::Npy {
+            body: npy_f64(&output.values, [job.geometries.len(), nl]),
+            wavelengths_nm: job.terms.wavelengths_nm.clone(),
+            plan: serde_json::to_string(&output.plan).map_err(serialise_error)?,
+        });
+    }
     let results = job
         .geometries
         .iter()
@@ -64,10 +106,33 @@ pub fn brdf_json(
         results,
         plan: &output.plan,
     };
-    serde_json::to_vec(&response).map_err(|e| {
-        tracing::error!(cause = %e, "serialising the BRDF response");
-        ApiError::internal()
-    })
+    serde_json::to_vec(&response)
+        .map(BrdfAnswer::Json)
+        .map_err(serialise_error)
+}
+
+/// A C-order, little-endian float64 array in NumPy's `.npy` format 1.0: the
+/// magic string, the version, a header dictionary padded with spaces to a
+/// multiple of 64 bytes and ended by a newline, then the data.
+pub fn npy_f64(values: &[f64], shape: [usize; 2]) -> Vec<u8> {
+    debug_assert_eq!(values.len(), shape[0] * shape[1]);
+    let mut header = format!(
+        "{{'descr': '<f8', 'fortran_order': False, 'shape': ({}, {}), }}",
+        shape[0], shape[1]
+    );
+    // magic (6) + version (2) + length (2) + header + '\n' ≡ 0 (mod 64).
+    while (10 + header.len() + 1) % 64 != 0 {
+        header.push(' ');
+    }
+    header.push('\n');
+    let mut out = Vec::with_capacity(10 + header.len() + 8 * values.len());
+    out.extend_from_slice(b"\x93NUMPY\x01\x00");
+    out.extend_from_slice(&(header.len() as u16).to_le_bytes());
+    out.extend_from_slice(header.as_bytes());
+    for v in values {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    out
 }
 
 /// The list entry of a metal (API.md §"GET /v1/metals").
@@ -91,4 +156,23 @@ pub fn metal_detail(t: &MetalTable) -> serde_json::Value {
     v["n"] = serde_json::json!(t.n);
     v["k"] = serde_json::json!(t.kappa);
     v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn npy_layout_is_what_numpy_reads() {
+        let bytes = npy_f64(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0], [2, 3]);
+        assert_eq!(&bytes[..8], b"\x93NUMPY\x01\x00");
+        let header_len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+        assert_eq!((10 + header_len) % 64, 0);
+        let header = std::str::from_utf8(&bytes[10..10 + header_len]).unwrap();
+        assert!(header.starts_with("{'descr': '<f8', 'fortran_order': False, 'shape': (2, 3), }"));
+        assert!(header.ends_with('\n'));
+        let data = &bytes[10 + header_len..];
+        assert_eq!(data.len(), 48);
+        assert_eq!(f64::from_le_bytes(data[40..48].try_into().unwrap()), 6.0);
+    }
 }
