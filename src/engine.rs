@@ -106,7 +106,7 @@ impl BrdfJob {
             varnish: match &self.surface.varnish {
                 None => "none",
                 Some(_) if self.terms.varnish_is_dispersive() => "dispersive",
-                Some(v) if v.index_at(550.0) == 1.0 => "none",
+                Some(v) if v.constant_index() == Some(1.0) => "none",
                 Some(_) => "constant",
             },
             tolerance: self.tolerance,

@@ -175,13 +175,10 @@ impl SpectralTerms {
         let fresnel_index = (0..n_v.len())
             .map(|i| FresnelIndex::relative(index.n[i], index.kappa[i], n_v[i]))
             .collect();
-        let varnish = match varnish {
-            None => VarnishTerms::None,
-            Some(v) if !v.is_dispersive() => match v.index_at(0.0) {
-                1.0 => VarnishTerms::None,
-                n => VarnishTerms::Constant(n),
-            },
-            Some(_) => VarnishTerms::Dispersive(n_v),
+        let varnish = match varnish.map(|v| (v, v.constant_index())) {
+            None | Some((_, Some(1.0))) => VarnishTerms::None,
+            Some((_, Some(n_v))) => VarnishTerms::Constant(n_v),
+            Some((_, None)) => VarnishTerms::Dispersive(n_v),
         };
         SpectralTerms {
             wavelengths_nm: index.wavelengths_nm.clone(),
@@ -335,6 +332,24 @@ mod tests {
                 "{model:?}: {near} vs {bare}"
             );
         }
+    }
+
+    #[test]
+    fn cauchy_varnish_without_dispersion_is_the_constant_varnish() {
+        // Regression (found by tests/fuzz_requests.rs): b = 0 once made n_v NaN.
+        let pair = Pair::in_plane_deg(40.0, 35.0, 10.0);
+        let r = Roughness::isotropic(0.2);
+        let constant = surface(r, Some(1.5), Model::Physical);
+        let flat = Surface {
+            varnish: Some(Varnish {
+                index: VarnishIndex::Cauchy { a: 1.5, b_um2: 0.0 },
+            }),
+            ..constant
+        };
+        assert_eq!(
+            eval(&pair, &flat, 2.29, 3.37),
+            eval(&pair, &constant, 2.29, 3.37)
+        );
     }
 
     #[test]

@@ -39,7 +39,17 @@ impl Varnish {
     /// True when n_v does not depend on wavelength, so that refraction into
     /// the varnish (and D, G inside it) is computed once per geometry.
     pub fn is_dispersive(&self) -> bool {
-        matches!(self.index, VarnishIndex::Cauchy { b_um2, .. } if b_um2 != 0.0)
+        self.constant_index().is_none()
+    }
+
+    /// n_v when it is the same at every wavelength (a constant, or a Cauchy
+    /// law with b = 0).
+    pub fn constant_index(&self) -> Option<f64> {
+        match self.index {
+            VarnishIndex::Constant(n_v) => Some(n_v),
+            VarnishIndex::Cauchy { a, b_um2 } if b_um2 == 0.0 => Some(a),
+            VarnishIndex::Cauchy { .. } => None,
+        }
     }
 
     /// Weight R_s(ψ) of the varnish's own mirror reflection (a Dirac peak at
@@ -69,6 +79,12 @@ mod tests {
         };
         assert!(!c.is_dispersive());
         assert_eq!(c.index_at(380.0), 1.5);
+        // A Cauchy law with b = 0 is a constant index (and has no λ = 0 pole).
+        let flat = Varnish {
+            index: VarnishIndex::Cauchy { a: 1.5, b_um2: 0.0 },
+        };
+        assert_eq!(flat.constant_index(), Some(1.5));
+        assert!(!flat.is_dispersive());
     }
 
     #[test]
