@@ -47,7 +47,7 @@ impl Varnish {
     pub fn constant_index(&self) -> Option<f64> {
         match self.index {
             VarnishIndex::Constant(n_v) => Some(n_v),
-            VarnishIndex::Cauchy { a, b_um2 } if b_um2 == 0.0 => Some(a),
+            VarnishIndex::Cauchy { a, b_um2: 0.0 } => Some(a),
             VarnishIndex::Cauchy { .. } => None,
         }
     }
