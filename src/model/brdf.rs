@@ -12,7 +12,8 @@ use std::f64::consts::PI;
 
 use super::distribution::{d_beckmann_normalised, d_paper_eq8, Roughness};
 use super::fresnel::{
-    dielectric_transmittance, dielectric_transmittance_over_cos, fresnel, FresnelIndex,
+    accumulate_fresnel, dielectric_transmittance, dielectric_transmittance_over_cos, fresnel,
+    FresnelIndex, FresnelSpectrum,
 };
 use super::geometry::Pair;
 use super::varnish::Varnish;
@@ -147,7 +148,7 @@ pub struct IndexSamples {
 pub struct SpectralTerms {
     /// Wavelengths in nm.
     pub wavelengths_nm: Vec<f64>,
-    fresnel_index: Vec<FresnelIndex>,
+    fresnel_index: FresnelSpectrum,
     varnish: VarnishTerms,
 }
 
@@ -172,9 +173,9 @@ impl SpectralTerms {
                 .collect(),
             None => vec![1.0; index.wavelengths_nm.len()],
         };
-        let fresnel_index = (0..n_v.len())
-            .map(|i| FresnelIndex::relative(index.n[i], index.kappa[i], n_v[i]))
-            .collect();
+        let fresnel_index = FresnelSpectrum::new(
+            (0..n_v.len()).map(|i| FresnelIndex::relative(index.n[i], index.kappa[i], n_v[i])),
+        );
         let varnish = match varnish.map(|v| (v, v.constant_index())) {
             None | Some((_, Some(1.0))) => VarnishTerms::None,
             Some((_, Some(n_v))) => VarnishTerms::Constant(n_v),
@@ -224,17 +225,16 @@ impl SpectralTerms {
                 let Some(lobe) = lobe(pair, roughness, model, n_v) else {
                     return false;
                 };
-                let scale = weight * lobe.scale;
-                for (slot, index) in out.iter_mut().zip(&self.fresnel_index) {
-                    *slot += scale * fresnel(lobe.cos_chi, *index);
-                }
+                accumulate_fresnel(lobe.cos_chi, &self.fresnel_index, weight * lobe.scale, out);
                 true
             }
             VarnishTerms::Dispersive(n_v) => {
                 let mut any = false;
-                for ((slot, index), &n_v) in out.iter_mut().zip(&self.fresnel_index).zip(n_v) {
+                for (i, (slot, &n_v)) in out.iter_mut().zip(n_v).enumerate() {
                     if let Some(lobe) = lobe(pair, roughness, model, Some(n_v)) {
-                        *slot += weight * lobe.scale * fresnel(lobe.cos_chi, *index);
+                        *slot += weight
+                            * lobe.scale
+                            * fresnel(lobe.cos_chi, self.fresnel_index.index(i));
                         any = true;
                     }
                 }

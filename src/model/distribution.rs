@@ -29,17 +29,16 @@ pub struct Roughness {
     cos_sigma: f64,
     /// sin σ.
     sin_sigma: f64,
+    /// 1/m∥, 1/m⊥ and 1/(π m∥ m⊥), so that the hot path multiplies.
+    inv_m_par: f64,
+    inv_m_perp: f64,
+    inv_pi_m_par_m_perp: f64,
 }
 
 impl Roughness {
     /// Isotropic roughness of slope r.m.s. `m` > 0.
     pub fn isotropic(m: f64) -> Self {
-        Roughness {
-            m_par: m,
-            m_perp: m,
-            cos_sigma: 1.0,
-            sin_sigma: 0.0,
-        }
+        Self::anisotropic(m, m, 0.0)
     }
 
     /// Brushed roughness (Eq. 19): `m_par` along strokes at azimuth
@@ -51,6 +50,9 @@ impl Roughness {
             m_perp,
             cos_sigma,
             sin_sigma,
+            inv_m_par: 1.0 / m_par,
+            inv_m_perp: 1.0 / m_perp,
+            inv_pi_m_par_m_perp: 1.0 / (PI * m_par * m_perp),
         }
     }
 
@@ -103,11 +105,11 @@ impl Roughness {
     /// The Beckmann exponent tan²α/m(β)².
     pub fn exponent(&self, hv: &HalfVector) -> f64 {
         if self.is_isotropic() {
-            return hv.tan2_alpha / (self.m_par * self.m_par);
+            return hv.tan2_alpha * (self.inv_m_par * self.inv_m_par);
         }
-        let h_par = (hv.h_x * self.cos_sigma + hv.h_y * self.sin_sigma) / self.m_par;
-        let h_perp = (-hv.h_x * self.sin_sigma + hv.h_y * self.cos_sigma) / self.m_perp;
-        (h_par * h_par + h_perp * h_perp) / (hv.h_z * hv.h_z)
+        let h_par = (hv.h_x * self.cos_sigma + hv.h_y * self.sin_sigma) * self.inv_m_par;
+        let h_perp = (-hv.h_x * self.sin_sigma + hv.h_y * self.cos_sigma) * self.inv_m_perp;
+        (h_par * h_par + h_perp * h_perp) * hv.inv_h_z2
     }
 }
 
@@ -135,7 +137,7 @@ pub fn d_beckmann_normalised(hv: &HalfVector, roughness: &Roughness) -> f64 {
     if exponent > MAX_EXPONENT {
         return 0.0;
     }
-    (-exponent).exp() * inverse_cos4_alpha(hv) / (PI * roughness.m_par * roughness.m_perp)
+    (-exponent).exp() * inverse_cos4_alpha(hv) * roughness.inv_pi_m_par_m_perp
 }
 
 #[cfg(test)]
@@ -231,6 +233,7 @@ mod tests {
                     h_z: alpha.cos(),
                     norm2: 1.0,
                     tan2_alpha: alpha.tan().powi(2),
+                    inv_h_z2: 1.0 / alpha.cos().powi(2),
                     cos_psi_prime: 1.0,
                 };
                 sum += d_beckmann_normalised(&h, &r) * alpha.cos() * alpha.sin();

@@ -51,7 +51,7 @@ impl FresnelIndex {
 /// With c = cos χ, s = sin²χ, u = (n−1)(n+1) − κ² + c² (= n² − κ² − s),
 /// r = sqrt(u² + 4n²κ²), a = sqrt((r + u)/2), b = nκ/a (the stable branch:
 /// b first, a = nκ/b, when u < 0), and
-/// a − c = ((n−1)(n+1) − κ² + b²)/(a + c):
+/// a − c = ((n−1)(n+1) − κ² + b²)/(a + c) where a ≈ c:
 ///
 /// * R⊥ = ((a − c)² + b²)/((a + c)² + b²)
 /// * R∥ = R⊥ · ((a c − s)² + b² c²)/((a c + s)² + b² c²), i.e. Eq. (14)'s
@@ -60,50 +60,142 @@ impl FresnelIndex {
 /// Returns a value in [0, 1]; F(90°) = 1 except for an index-matched
 /// interface (n = 1, κ = 0), which reflects nothing at any angle.
 pub fn fresnel(cos_chi: f64, index: FresnelIndex) -> f64 {
-    let c = cos_chi.clamp(0.0, 1.0);
-    let s = (1.0 - c) * (1.0 + c);
-    let u = index.u0 + c * c;
-    let r = u.hypot(2.0 * index.n_kappa);
+    let facet = FacetAngle::new(cos_chi);
+    fresnel_at(&facet, index.u0, index.n_kappa)
+}
+
+/// The facet-angle terms of F that do not depend on the index: c, c², s.
+#[derive(Debug, Clone, Copy)]
+struct FacetAngle {
+    c: f64,
+    c2: f64,
+    s: f64,
+}
+
+impl FacetAngle {
+    fn new(cos_chi: f64) -> Self {
+        let c = cos_chi.clamp(0.0, 1.0);
+        FacetAngle {
+            c,
+            c2: c * c,
+            s: (1.0 - c) * (1.0 + c),
+        }
+    }
+}
+
+/// F of [`fresnel`], written without branches (every case is a select) so
+/// that the loop over wavelengths in [`accumulate_fresnel`] vectorises.
+#[inline(always)]
+fn fresnel_at(facet: &FacetAngle, u0: f64, n_kappa: f64) -> f64 {
+    let FacetAngle { c, c2, s } = *facet;
+    let u = u0 + c2;
+    let two_nk = 2.0 * n_kappa;
+    let r = (u * u + two_nk * two_nk).sqrt();
+    // The larger of a and b from the cancellation-free sum, the smaller as
+    // nκ divided by it (b = nκ/a when u ≥ 0, a = nκ/b when u < 0).
+    let large = (0.5 * (r + u.abs())).sqrt();
+    let small = if large > 0.0 { n_kappa / large } else { 0.0 };
     let (a, b) = if u >= 0.0 {
-        let a = (0.5 * (r + u)).sqrt();
-        (a, if a > 0.0 { index.n_kappa / a } else { 0.0 })
+        (large, small)
     } else {
-        let b = (0.5 * (r - u)).sqrt();
-        (index.n_kappa / b, b)
+        (small, large)
     };
     let b2 = b * b;
     let a_plus_c = a + c;
-    // a − c cancels when a ≈ c (n ≈ 1, κ ≈ 0): there use
-    // (a² − c²)/(a + c) with a² − c² = u0 + b². a = c = 0 only for a lossless
-    // interface at grazing incidence, where a − c = 0.
+    // a − c cancels when a ≈ c (n ≈ 1, κ ≈ 0): there use (a² − c²)/(a + c)
+    // with a² − c² = u0 + b². a = c = 0 only for a lossless interface at
+    // grazing incidence, where a − c = 0.
+    let formula = (u0 + b2) / a_plus_c;
     let a_minus_c = if a >= 2.0 * c {
         a - c
     } else if a_plus_c > 0.0 {
-        (index.u0 + b2) / a_plus_c
+        formula
     } else {
         0.0
     };
+    let perp_num = a_minus_c * a_minus_c + b2;
     let perp_den = a_plus_c * a_plus_c + b2;
-    if perp_den == 0.0 {
-        // n = 1, κ = 0 at χ = 90°: an index-matched interface.
-        return 0.0;
-    }
-    let r_perp = (a_minus_c * a_minus_c + b2) / perp_den;
     let ac = a * c;
-    let b2c2 = b2 * c * c;
+    let b2c2 = b2 * c2;
     let par_num = (ac - s) * (ac - s) + b2c2;
     let par_den = (ac + s) * (ac + s) + b2c2;
-    let r_par = if par_den > 0.0 {
-        r_perp * (par_num / par_den)
+    // F = R⊥ (1 + R∥/R⊥)/2 with one division. par_den = 0 needs c = 1 and
+    // a = 0 (normal incidence, zero real part), where R∥ = R⊥; perp_den = 0
+    // is the index-matched interface at 90°, which reflects nothing.
+    let both = 0.5 * perp_num * (par_den + par_num) / (perp_den * par_den);
+    let f = if par_den > 0.0 {
+        both
     } else {
-        // s = 0 and a c = 0 cannot both hold unless c = 1 and a = 0, which
-        // needs u = 1 + u0 ≤ 0 and nκ = 0: normal incidence with a zero real
-        // part, where both polarisations are the same.
-        r_perp
+        perp_num / perp_den
     };
-    let f = 0.5 * (r_perp + r_par);
+    let f = if perp_den > 0.0 { f } else { 0.0 };
     debug_assert!((0.0..=1.0 + 1e-12).contains(&f), "F = {f} out of [0, 1]");
     f.min(1.0)
+}
+
+/// Per-wavelength indices in structure-of-arrays form, for
+/// [`accumulate_fresnel`].
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct FresnelSpectrum {
+    u0: Vec<f64>,
+    n_kappa: Vec<f64>,
+}
+
+impl FresnelSpectrum {
+    /// The spectrum of `indices`, in order.
+    pub fn new(indices: impl IntoIterator<Item = FresnelIndex>) -> Self {
+        let (u0, n_kappa) = indices.into_iter().map(|i| (i.u0, i.n_kappa)).unzip();
+        FresnelSpectrum { u0, n_kappa }
+    }
+
+    /// Number of wavelengths.
+    pub fn len(&self) -> usize {
+        self.u0.len()
+    }
+
+    /// True when empty.
+    pub fn is_empty(&self) -> bool {
+        self.u0.is_empty()
+    }
+
+    /// The index of wavelength `i`.
+    pub fn index(&self, i: usize) -> FresnelIndex {
+        FresnelIndex {
+            u0: self.u0[i],
+            n_kappa: self.n_kappa[i],
+        }
+    }
+}
+
+/// `out[i] += scale · F(cos χ, index i)` for every wavelength: the one
+/// per-wavelength loop of a BRDF, compiled for AVX-512 and AVX2 as well as
+/// the baseline and chosen at run time. Identical, bit for bit, to calling
+/// [`fresnel`] per wavelength.
+pub fn accumulate_fresnel(cos_chi: f64, spectrum: &FresnelSpectrum, scale: f64, out: &mut [f64]) {
+    accumulate_fresnel_dispatch(
+        FacetAngle::new(cos_chi),
+        &spectrum.u0,
+        &spectrum.n_kappa,
+        scale,
+        out,
+    )
+}
+
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512dq+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "aarch64+neon"
+))]
+fn accumulate_fresnel_dispatch(
+    facet: FacetAngle,
+    u0: &[f64],
+    n_kappa: &[f64],
+    scale: f64,
+    out: &mut [f64],
+) {
+    for ((slot, &u0), &nk) in out.iter_mut().zip(u0).zip(n_kappa) {
+        *slot += scale * fresnel_at(&facet, u0, nk);
+    }
 }
 
 /// Transmittance 1 − F(χ) of a clear dielectric of index `n_v` ≥ 1 entered
@@ -206,6 +298,27 @@ mod tests {
         assert!(fresnel((theta_lim - 0.5).to_radians().cos(), inside) < 1.0);
         // R_i at normal incidence from inside equals R_s: 0.04.
         assert!((fresnel(1.0, inside) - 0.04).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_spectral_loop_equals_the_scalar_function_bit_for_bit() {
+        let indices: Vec<FresnelIndex> = (0..37)
+            .map(|i| {
+                FresnelIndex::new(
+                    0.05 + 0.3 * i as f64,
+                    if i % 5 == 0 { 0.0 } else { 0.2 * i as f64 },
+                )
+            })
+            .chain([FresnelIndex::new(1.0, 0.0), FresnelIndex::new(0.6, 0.0)])
+            .collect();
+        let spectrum = FresnelSpectrum::new(indices.iter().copied());
+        for c in [0.0, 1e-9, 0.3, 0.7071, 0.99, 1.0] {
+            let mut out = vec![0.5; indices.len()];
+            accumulate_fresnel(c, &spectrum, 2.0, &mut out);
+            for (o, idx) in out.iter().zip(&indices) {
+                assert_eq!(*o, 0.5 + 2.0 * fresnel(c, *idx));
+            }
+        }
     }
 
     #[test]

@@ -157,11 +157,13 @@ impl Pair {
         if norm2 == 0.0 || h_z <= 0.0 {
             return None;
         }
+        let inv_h_z2 = 1.0 / (h_z * h_z);
         Some(HalfVector {
             h_x,
             h_y,
             h_z,
-            tan2_alpha: tangential2 / (h_z * h_z),
+            tan2_alpha: tangential2 * inv_h_z2,
+            inv_h_z2,
             cos_psi_prime: (0.5 * norm2.sqrt()).min(1.0),
             norm2,
         })
@@ -186,6 +188,8 @@ pub struct HalfVector {
     pub norm2: f64,
     /// tan²α = (h_x² + h_y²)/h_z², α the angle between H and N.
     pub tan2_alpha: f64,
+    /// 1/h_z².
+    pub inv_h_z2: f64,
     /// cos ψ′ = |L + E|/2 = L·H, the incidence angle on the facet.
     pub cos_psi_prime: f64,
 }
@@ -204,9 +208,9 @@ impl HalfVector {
     /// exactly 90° it is the limit.
     pub fn g_over_cosines(&self, cos_light: f64, cos_view: f64) -> f64 {
         let k = 4.0 * self.h_z / self.norm2;
-        (1.0 / (cos_light * cos_view))
-            .min(k / cos_light)
-            .min(k / cos_view)
+        // 1/0 = ∞ at exactly 90°, and the min then picks the finite limit.
+        let (inv_light, inv_view) = (1.0 / cos_light, 1.0 / cos_view);
+        (inv_light * inv_view).min(k * inv_light).min(k * inv_view)
     }
 
     /// G itself (Eq. 18), min(1, 2 cos α cos θ/cos ψ′, 2 cos α cos ψ/cos ψ′).
