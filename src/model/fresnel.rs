@@ -312,7 +312,7 @@ mod tests {
             .chain([FresnelIndex::new(1.0, 0.0), FresnelIndex::new(0.6, 0.0)])
             .collect();
         let spectrum = FresnelSpectrum::new(indices.iter().copied());
-        for c in [0.0, 1e-9, 0.3, 0.7071, 0.99, 1.0] {
+        for c in [0.0, 1e-9, 0.3, 0.65, 0.99, 1.0] {
             let mut out = vec![0.5; indices.len()];
             accumulate_fresnel(c, &spectrum, 2.0, &mut out);
             for (o, idx) in out.iter().zip(&indices) {
