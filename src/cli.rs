@@ -42,6 +42,18 @@ pub enum Command {
         #[arg(long)]
         data: Option<PathBuf>,
     },
+    /// Measure the performance targets on this machine (BENCHMARKS.md).
+    Bench {
+        /// Print one JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
+        /// Size of the worker pool (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Seconds per measurement.
+        #[arg(long, default_value_t = 2.0)]
+        seconds: f64,
+    },
 }
 
 /// Endpoints `glint eval` can answer.
@@ -73,6 +85,32 @@ pub fn load_database(data: Option<&PathBuf>) -> Result<Database, String> {
 /// Runs the command line; returns the process exit code.
 pub fn run(cli: Cli) -> i32 {
     match cli.command {
+        Command::Bench {
+            json,
+            threads,
+            seconds,
+        } => {
+            if let Some(n) = threads {
+                if let Err(e) = rayon::ThreadPoolBuilder::new()
+                    .num_threads(n.max(1))
+                    .build_global()
+                {
+                    eprintln!("glint: --threads {n}: {e}");
+                    return 2;
+                }
+            }
+            if !(seconds > 0.0 && seconds <= 600.0) {
+                eprintln!("glint: --seconds must be between 0 and 600");
+                return 2;
+            }
+            let result = crate::bench::run(seconds);
+            if json {
+                println!("{result}");
+            } else {
+                print!("{}", crate::bench::table(&result));
+            }
+            0
+        }
         Command::Serve { bind, data } => {
             let db = match load_database(data.as_ref()) {
                 Ok(db) => db,

@@ -13,12 +13,13 @@
 //! * [`spectral`] — the compiled-in metal database and wavelength grids;
 //! * [`engine`] — a request's plan and its evaluation over geometries × wavelengths;
 //! * [`api`] — the HTTP shell (axum): request parsing, validation, errors, routes;
-//! * [`cli`] — `glint serve` and `glint eval`.
+//! * [`cli`] — `glint serve`, `glint eval` and `glint bench` ([`bench`]).
 
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
 pub mod api;
+pub mod bench;
 pub mod cli;
 pub mod color;
 pub mod engine;

@@ -747,7 +747,7 @@ async fn a_computation_over_the_time_limit_is_cancelled_with_413() {
     let heavy = json!({
         "material": {"metal": "fe"}, "roughness": {"m": 0.1},
         "light": {"type": "point", "distance": 100, "sample_radius": 30},
-        "geometry": {"incidence_deg": 30, "observation_deg": {"start": 0, "stop": 89, "step": 1}},
+        "geometry": {"incidence_deg": 30, "observation_deg": {"start": 0, "stop": 89, "step": 0.25}},
         "wavelengths_nm": {"start": 380, "stop": 780, "step": 10}
     });
     let (status, body) = s.post("/v1/brdf", &heavy).await;
@@ -762,32 +762,42 @@ async fn a_computation_over_the_time_limit_is_cancelled_with_413() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn healthz_answers_while_a_heavy_scan_computes() {
     let s = start().await;
+    // Heavy enough to take a few hundred ms even in release builds: 2-D
+    // point-source integrals at 177 geometries × 41 wavelengths.
     let heavy = json!({
         "material": {"metal": "fe"}, "roughness": {"m": 0.1},
         "light": {"type": "point", "distance": 100, "sample_radius": 30},
-        "geometry": {"incidence_deg": 30, "observation_deg": {"start": 0, "stop": 88, "step": 2}},
+        "geometry": {"incidence_deg": 30, "observation_deg": {"start": 0, "stop": 88, "step": 0.5}},
         "wavelengths_nm": {"start": 380, "stop": 780, "step": 10}
     });
     let client = s.client.clone();
     let url = format!("{}/v1/brdf", s.base);
+    let started = std::time::Instant::now();
     let big = tokio::spawn(async move {
-        client
+        let status = client
             .post(url)
             .body(heavy.to_string())
             .send()
             .await
             .unwrap()
-            .status()
+            .status();
+        (status, started.elapsed())
     });
-    tokio::time::sleep(Duration::from_millis(100)).await;
+    // Wait until the scan is being computed (it is in flight once the
+    // server has read it), then ask for /healthz several times.
+    tokio::time::sleep(Duration::from_millis(20)).await;
     for _ in 0..5 {
         assert_eq!(s.get("/healthz").await.0, 200);
     }
+    let healthy_after = started.elapsed();
+    let (status, heavy_took) = big.await.unwrap();
+    assert_eq!(status.as_u16(), 200);
+    // The health checks were answered before the scan finished: the
+    // computation does not block the async runtime.
     assert!(
-        !big.is_finished(),
-        "the heavy request should still be computing"
+        healthy_after < heavy_took,
+        "healthz after {healthy_after:?}, scan took {heavy_took:?}"
     );
-    assert_eq!(big.await.unwrap().as_u16(), 200);
 }
 
 #[tokio::test]

@@ -232,6 +232,7 @@ mod tests {
                     h_y: alpha.sin() * az.sin(),
                     h_z: alpha.cos(),
                     norm2: 1.0,
+                    inv_norm2: 1.0,
                     tan2_alpha: alpha.tan().powi(2),
                     inv_h_z2: 1.0 / alpha.cos().powi(2),
                     cos_psi_prime: 1.0,

@@ -61,7 +61,7 @@ impl FresnelIndex {
 /// interface (n = 1, κ = 0), which reflects nothing at any angle.
 pub fn fresnel(cos_chi: f64, index: FresnelIndex) -> f64 {
     let facet = FacetAngle::new(cos_chi);
-    fresnel_at(&facet, index.u0, index.n_kappa)
+    fresnel_at::<false>(&facet, index.u0, index.n_kappa)
 }
 
 /// The facet-angle terms of F that do not depend on the index: c, c², s.
@@ -83,52 +83,72 @@ impl FacetAngle {
     }
 }
 
-/// F of [`fresnel`], written without branches (every case is a select) so
-/// that the loop over wavelengths in [`accumulate_fresnel`] vectorises.
+/// `if condition { yes } else { no }`. With `BLEND` it is a bit-mask blend
+/// that computes both sides and emits no branch, which lets the loop over
+/// wavelengths vectorise; without, the compiler may branch and skip the
+/// unused side, which is faster for a single value. The result is the same.
 #[inline(always)]
-fn fresnel_at(facet: &FacetAngle, u0: f64, n_kappa: f64) -> f64 {
+fn select<const BLEND: bool>(condition: bool, yes: f64, no: f64) -> f64 {
+    if BLEND {
+        let mask = (condition as u64).wrapping_neg();
+        f64::from_bits((yes.to_bits() & mask) | (no.to_bits() & !mask))
+    } else if condition {
+        yes
+    } else {
+        no
+    }
+}
+
+/// F of [`fresnel`], written without branches (every case is a select) so
+/// that the loop over wavelengths in [`accumulate_fresnel`] vectorises and
+/// the one-wavelength case does not mispredict.
+#[inline(always)]
+fn fresnel_at<const BLEND: bool>(facet: &FacetAngle, u0: f64, n_kappa: f64) -> f64 {
     let FacetAngle { c, c2, s } = *facet;
     let u = u0 + c2;
     let two_nk = 2.0 * n_kappa;
     let r = (u * u + two_nk * two_nk).sqrt();
     // The larger of a and b from the cancellation-free sum, the smaller as
-    // nκ divided by it (b = nκ/a when u ≥ 0, a = nκ/b when u < 0).
+    // nκ divided by it (b = nκ/a when u ≥ 0, a = nκ/b when u < 0); large = 0
+    // only when nκ = 0, and then small = 0.
     let large = (0.5 * (r + u.abs())).sqrt();
-    let small = if large > 0.0 { n_kappa / large } else { 0.0 };
-    let (a, b) = if u >= 0.0 {
-        (large, small)
-    } else {
-        (small, large)
-    };
+    let has_large = large > 0.0;
+    let small = select::<BLEND>(
+        has_large,
+        n_kappa / select::<BLEND>(has_large, large, 1.0),
+        0.0,
+    );
+    let u_positive = u >= 0.0;
+    let a = select::<BLEND>(u_positive, large, small);
+    let b = select::<BLEND>(u_positive, small, large);
     let b2 = b * b;
     let a_plus_c = a + c;
     // a − c cancels when a ≈ c (n ≈ 1, κ ≈ 0): there use (a² − c²)/(a + c)
     // with a² − c² = u0 + b². a = c = 0 only for a lossless interface at
     // grazing incidence, where a − c = 0.
-    let formula = (u0 + b2) / a_plus_c;
-    let a_minus_c = if a >= 2.0 * c {
-        a - c
-    } else if a_plus_c > 0.0 {
-        formula
-    } else {
-        0.0
-    };
+    let has_sum = a_plus_c > 0.0;
+    let formula = select::<BLEND>(
+        has_sum,
+        (u0 + b2) / select::<BLEND>(has_sum, a_plus_c, 1.0),
+        0.0,
+    );
+    let a_minus_c = select::<BLEND>(a >= 2.0 * c, a - c, formula);
     let perp_num = a_minus_c * a_minus_c + b2;
     let perp_den = a_plus_c * a_plus_c + b2;
     let ac = a * c;
     let b2c2 = b2 * c2;
-    let par_num = (ac - s) * (ac - s) + b2c2;
-    let par_den = (ac + s) * (ac + s) + b2c2;
     // F = R⊥ (1 + R∥/R⊥)/2 with one division. par_den = 0 needs c = 1 and
-    // a = 0 (normal incidence, zero real part), where R∥ = R⊥; perp_den = 0
-    // is the index-matched interface at 90°, which reflects nothing.
-    let both = 0.5 * perp_num * (par_den + par_num) / (perp_den * par_den);
-    let f = if par_den > 0.0 {
-        both
-    } else {
-        perp_num / perp_den
-    };
-    let f = if perp_den > 0.0 { f } else { 0.0 };
+    // a = 0 (normal incidence, zero real part), where R∥ = R⊥ (the factor
+    // is 1); perp_den = 0 is the index-matched interface at 90°, which
+    // reflects nothing.
+    let par_den = (ac + s) * (ac + s) + b2c2;
+    let has_par = par_den > 0.0;
+    let par_num = select::<BLEND>(has_par, (ac - s) * (ac - s) + b2c2, 1.0);
+    let par_den = select::<BLEND>(has_par, par_den, 1.0);
+    let has_perp = perp_den > 0.0;
+    let f =
+        0.5 * perp_num * (par_den + par_num) / (select::<BLEND>(has_perp, perp_den, 1.0) * par_den);
+    let f = select::<BLEND>(has_perp, f, 0.0);
     debug_assert!((0.0..=1.0 + 1e-12).contains(&f), "F = {f} out of [0, 1]");
     f.min(1.0)
 }
@@ -172,6 +192,11 @@ impl FresnelSpectrum {
 /// the baseline and chosen at run time. Identical, bit for bit, to calling
 /// [`fresnel`] per wavelength.
 pub fn accumulate_fresnel(cos_chi: f64, spectrum: &FresnelSpectrum, scale: f64, out: &mut [f64]) {
+    if let ([slot], [u0], [n_kappa]) = (&mut *out, &spectrum.u0[..], &spectrum.n_kappa[..]) {
+        // One wavelength: no loop to vectorise, no dispatch to pay for.
+        *slot += scale * fresnel_at::<false>(&FacetAngle::new(cos_chi), *u0, *n_kappa);
+        return;
+    }
     accumulate_fresnel_dispatch(
         FacetAngle::new(cos_chi),
         &spectrum.u0,
@@ -194,7 +219,7 @@ fn accumulate_fresnel_dispatch(
     out: &mut [f64],
 ) {
     for ((slot, &u0), &nk) in out.iter_mut().zip(u0).zip(n_kappa) {
-        *slot += scale * fresnel_at(&facet, u0, nk);
+        *slot += scale * fresnel_at::<true>(&facet, u0, nk);
     }
 }
 

@@ -157,7 +157,15 @@ impl Pair {
         if norm2 == 0.0 || h_z <= 0.0 {
             return None;
         }
-        let inv_h_z2 = 1.0 / (h_z * h_z);
+        // One division for both reciprocals (h_z² |h|² cannot underflow for
+        // directions within the hemisphere, but fall back if it ever does).
+        let h_z2 = h_z * h_z;
+        let both = 1.0 / (h_z2 * norm2);
+        let (inv_h_z2, inv_norm2) = if both.is_finite() {
+            (norm2 * both, h_z2 * both)
+        } else {
+            (1.0 / h_z2, 1.0 / norm2)
+        };
         Some(HalfVector {
             h_x,
             h_y,
@@ -166,6 +174,7 @@ impl Pair {
             inv_h_z2,
             cos_psi_prime: (0.5 * norm2.sqrt()).min(1.0),
             norm2,
+            inv_norm2,
         })
     }
 }
@@ -186,6 +195,8 @@ pub struct HalfVector {
     pub h_z: f64,
     /// |h|².
     pub norm2: f64,
+    /// 1/|h|².
+    pub inv_norm2: f64,
     /// tan²α = (h_x² + h_y²)/h_z², α the angle between H and N.
     pub tan2_alpha: f64,
     /// 1/h_z².
@@ -207,15 +218,20 @@ impl HalfVector {
     /// cosines is positive (guaranteed when `half_vector` is `Some`); at
     /// exactly 90° it is the limit.
     pub fn g_over_cosines(&self, cos_light: f64, cos_view: f64) -> f64 {
-        let k = 4.0 * self.h_z / self.norm2;
-        // 1/0 = ∞ at exactly 90°, and the min then picks the finite limit.
+        let product = cos_light * cos_view;
+        if product > 0.0 {
+            // = min(1/(cos ψ cos θ), k/cos ψ, k/cos θ) with one division.
+            return self.g(cos_light, cos_view) / product;
+        }
+        // Exactly 90°: 1/0 = ∞, and the min picks the finite limit.
+        let k = 4.0 * self.h_z * self.inv_norm2;
         let (inv_light, inv_view) = (1.0 / cos_light, 1.0 / cos_view);
         (inv_light * inv_view).min(k * inv_light).min(k * inv_view)
     }
 
     /// G itself (Eq. 18), min(1, 2 cos α cos θ/cos ψ′, 2 cos α cos ψ/cos ψ′).
     pub fn g(&self, cos_light: f64, cos_view: f64) -> f64 {
-        let k = 4.0 * self.h_z / self.norm2;
+        let k = 4.0 * self.h_z * self.inv_norm2;
         1.0f64.min(k * cos_view).min(k * cos_light)
     }
 }

@@ -1,0 +1,167 @@
+//! `glint bench`: measures the performance targets on the machine it runs on
+//! (issue "Fast and accurate"), as a table or one JSON object. A sample is
+//! one geometry at one wavelength. The 1-λ scenes are bare metal
+//! n = 0.2, κ = 3.0, m∥ = 0.2, m⊥ = 0.3, physical model, with light and view
+//! directions drawn uniformly over the hemisphere.
+
+use std::sync::atomic::AtomicBool;
+use std::time::{Duration, Instant};
+
+use rayon::prelude::*;
+use serde_json::{json, Value};
+
+use crate::api::color::{color_response, Format};
+use crate::api::Limits;
+use crate::model::{Direction, IndexSamples, Model, Pair, Roughness, SpectralTerms, Surface};
+use crate::spectral::Database;
+
+/// Directions uniform in solid angle over the upper hemisphere, from a fixed
+/// xorshift sequence (reproducible, no dependency).
+fn random_pairs(count: usize, seed: u64) -> Vec<Pair> {
+    let mut state = seed | 1;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut direction = || {
+        let z: f64 = next();
+        let phi = 2.0 * std::f64::consts::PI * next();
+        let r = (1.0 - z * z).max(0.0).sqrt();
+        Direction::from_vector([r * phi.cos(), r * phi.sin(), z])
+    };
+    (0..count)
+        .map(|_| {
+            let l = direction();
+            let e = direction();
+            Pair::from_directions(l, e)
+        })
+        .collect()
+}
+
+/// The bench scene.
+fn surface() -> Surface {
+    Surface {
+        roughness: Roughness::anisotropic(0.2, 0.3, 0.0),
+        varnish: None,
+        model: Model::Physical,
+    }
+}
+
+fn terms(wavelengths: usize) -> SpectralTerms {
+    SpectralTerms::new(
+        &IndexSamples {
+            wavelengths_nm: (0..wavelengths).map(|i| 380.0 + 5.0 * i as f64).collect(),
+            n: vec![0.2; wavelengths],
+            kappa: vec![3.0; wavelengths],
+        },
+        None,
+    )
+}
+
+/// Runs `round` repeatedly for at least `duration`; returns rounds per second.
+fn rate(duration: Duration, mut round: impl FnMut()) -> f64 {
+    round(); // warm up
+    let started = Instant::now();
+    let mut rounds = 0u64;
+    while started.elapsed() < duration {
+        round();
+        rounds += 1;
+    }
+    rounds as f64 / started.elapsed().as_secs_f64()
+}
+
+/// BRDF samples per second over `threads` for `wavelengths` per geometry.
+fn brdf_samples_per_s(pairs: &[Pair], wavelengths: usize, duration: Duration) -> f64 {
+    let terms = terms(wavelengths);
+    let s = surface();
+    let chunk = 4096;
+    let rounds = rate(duration, || {
+        pairs.par_chunks(chunk).for_each(|block| {
+            let mut out = vec![0.0; wavelengths];
+            for p in block {
+                terms.accumulate(p, &s.roughness, s.model, 1.0, &mut out);
+            }
+            std::hint::black_box(&out);
+        });
+    });
+    rounds * (pairs.len() * wavelengths) as f64
+}
+
+/// One-geometry `/v1/color` requests per second (parse, validate, evaluate,
+/// colour, JSON; no HTTP), at the default grid, across the pool.
+fn colors_per_s(db: &Database, duration: Duration) -> f64 {
+    let body = json!({
+        "material": {"metal": "al"}, "roughness": {"m_parallel": 0.1, "m_perpendicular": 0.2},
+        "varnish": {"index": 1.5}, "geometry": [{"incidence_deg": 45, "observation_deg": 40}]
+    })
+    .to_string()
+    .into_bytes();
+    let per_round = 256;
+    let limits = Limits::default();
+    let rounds = rate(duration, || {
+        (0..per_round).into_par_iter().for_each(|_| {
+            let out = color_response(&body, db, &limits, Format::Json, &AtomicBool::new(false));
+            std::hint::black_box(out.expect("the bench request is valid"));
+        });
+    });
+    rounds * per_round as f64
+}
+
+/// Measures everything; `seconds` per measurement.
+pub fn run(seconds: f64) -> Value {
+    let duration = Duration::from_secs_f64(seconds);
+    let pairs = random_pairs(1 << 16, 0x9E37_79B9_7F4A_7C15);
+    let one = brdf_samples_per_s(&pairs, 1, duration);
+    let spectral = brdf_samples_per_s(&pairs[..1 << 13], 81, duration);
+    let db = Database::embedded();
+    let colors = colors_per_s(&db, duration);
+    json!({
+        "threads": rayon::current_num_threads(),
+        "results": {
+            "brdf_exact_1lambda": {"samples_per_s": one},
+            "brdf_fast_1lambda": {
+                "available": false,
+                "note": "precision \"fast\" is not implemented yet; requests asking for it get 422"
+            },
+            "brdf_exact_81lambda": {"samples_per_s": spectral, "ns_per_81_wavelength_spectrum": 81e9 / spectral},
+            "color_default": {"colors_per_s": colors},
+        }
+    })
+}
+
+/// The human-readable table of `run`'s result.
+pub fn table(result: &Value) -> String {
+    let r = &result["results"];
+    let m = |v: &Value| v.as_f64().map_or("—".to_string(), |x| format!("{:.3e}", x));
+    format!(
+        "glint bench ({} threads)\n\
+         | measurement | value |\n|---|---|\n\
+         | brdf_exact_1lambda | {} samples/s |\n\
+         | brdf_exact_81lambda | {} samples/s ({:.0} ns per 81-λ spectrum) |\n\
+         | brdf_fast_1lambda | not available yet |\n\
+         | color_default | {} colours/s |\n",
+        result["threads"],
+        m(&r["brdf_exact_1lambda"]["samples_per_s"]),
+        m(&r["brdf_exact_81lambda"]["samples_per_s"]),
+        r["brdf_exact_81lambda"]["ns_per_81_wavelength_spectrum"]
+            .as_f64()
+            .unwrap_or(f64::NAN),
+        m(&r["color_default"]["colors_per_s"]),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn random_directions_are_unit_and_above_the_surface() {
+        for p in random_pairs(1000, 7) {
+            assert!(p.cos_light >= 0.0 && p.cos_light <= 1.0 && p.cos_view >= 0.0);
+            let h2 = p.h.iter().map(|x| x * x).sum::<f64>();
+            assert!(h2 <= 4.0 + 1e-12);
+        }
+    }
+}
