@@ -14,9 +14,12 @@ use std::time::Instant;
 
 use glint::model::light::evaluate;
 use glint::model::{
-    ExtendedMethod, Geometry, IndexSamples, Light, Model, QuadratureLimits, Roughness, SpectralTerms,
-    Surface, Varnish, VarnishIndex, Weighting,
+    ExtendedMethod, Geometry, IndexSamples, Light, Model, QuadratureLimits, Roughness,
+    SpectralTerms, Surface, Varnish, VarnishIndex, Weighting,
 };
+
+/// The light of a family at incidence ψ_c.
+type LightOf = Box<dyn Fn(f64) -> Light>;
 
 struct Setting {
     family: &'static str,
@@ -121,9 +124,15 @@ fn error(values: &[f64], reference: &[f64]) -> f64 {
 fn main() {
     let tolerances = [1e-1, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-8];
     let mut settings = Vec::new();
-    let families: [(&str, Box<dyn Fn(f64) -> Light>); 3] = [
-        ("extended, shift", Box::new(|p| extended(p, ExtendedMethod::Shift))),
-        ("extended, exact", Box::new(|p| extended(p, ExtendedMethod::Exact))),
+    let families: [(&str, LightOf); 3] = [
+        (
+            "extended, shift",
+            Box::new(|p| extended(p, ExtendedMethod::Shift)),
+        ),
+        (
+            "extended, exact",
+            Box::new(|p| extended(p, ExtendedMethod::Exact)),
+        ),
         ("point source", Box::new(point)),
     ];
     for (family, light_of) in &families {
@@ -179,7 +188,8 @@ fn pareto(settings: &[Setting]) -> Vec<bool> {
                 o.family == s.family
                     && o.seconds_per_geometry <= s.seconds_per_geometry
                     && o.max_rel_error <= s.max_rel_error
-                    && (o.seconds_per_geometry < s.seconds_per_geometry || o.max_rel_error < s.max_rel_error)
+                    && (o.seconds_per_geometry < s.seconds_per_geometry
+                        || o.max_rel_error < s.max_rel_error)
             })
         })
         .collect()
@@ -193,8 +203,17 @@ fn plot(settings: &[Setting], front: &[bool]) -> String {
     let err = |s: &Setting| s.max_rel_error.max(floor).log10();
     let time = |s: &Setting| (s.seconds_per_geometry * 1e6).log10();
     let (e0, e1) = (-17.0, 0.0);
-    let t0 = settings.iter().map(time).fold(f64::INFINITY, f64::min).floor();
-    let t1 = settings.iter().map(time).fold(f64::NEG_INFINITY, f64::max).ceil().max(t0 + 1.0);
+    let t0 = settings
+        .iter()
+        .map(time)
+        .fold(f64::INFINITY, f64::min)
+        .floor();
+    let t1 = settings
+        .iter()
+        .map(time)
+        .fold(f64::NEG_INFINITY, f64::max)
+        .ceil()
+        .max(t0 + 1.0);
     let x = |v: f64| left + (v - e0) / (e1 - e0) * (w - left - right);
     let y = |v: f64| h - bottom - (v - t0) / (t1 - t0) * (h - top - bottom);
     let colours = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd"];

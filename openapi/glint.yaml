@@ -533,8 +533,11 @@ paths:
             (the number of wavelengths), `SPECTRAL_START_NM`,
             `SPECTRAL_END_NM` and `SPECTRAL_NORM` "100" are added and the
             fields `SPECTRAL_NM_380`, `SPECTRAL_NM_390`, … (the wavelength
-            rounded to whole nm, three digits) follow LAB_B: the radiance
-            factor in percent (100 β; 100 is the perfect diffuser).
+            rounded to whole nm, three digits; two decimals for sub-nm grids)
+            follow LAB_B: the radiance factor in percent (100 β; 100 is the
+            perfect diffuser).
+
+            (The JSON example below was computed on a 10 nm grid.)
           content:
             application/json:
               schema:
@@ -544,7 +547,7 @@ paths:
                 observer: CIE1931_2
                 method: integrate
                 white_xyz: [96.42149427216233, 100.00000000000003, 82.50173865757395]
-                wavelengths_nm: [380.0, 390.0, 400.0, 410.0, 420.0, 430.0, 440.0, 450.0, 460.0, 470.0, 480.0, 490.0, 500.0, 510.0, 520.0, 530.0, 540.0, 550.0, 560.0, 570.0, 580.0, 590.0, 600.0, 610.0, 620.0, 630.0, 640.0, 650.0, 660.0, 670.0, 680.0, 690.0, 700.0, 710.0, 720.0, 730.0, 740.0, 750.0, 760.0, 770.0, 780.0]
+                wavelength_grid: {start_nm: 380.0, stop_nm: 780.0, count: 41}
                 results:
                   - incidence_deg: 45.0
                     observation_deg: 45.0
@@ -696,6 +699,7 @@ paths:
             ASPECULAR_DEG INCIDENCE_DEG OBSERVATION_DEG AZIMUTH_DEG XYZ_X
             XYZ_Y XYZ_Z LAB_L LAB_A LAB_B`; six data sets in the order of the
             aspecular angles, SAMPLE_NAME `"45as<γ>"` (e.g. `"45as-15"`).
+            (The JSON example below was computed on a 10 nm grid.)
           content:
             application/json:
               schema:
@@ -705,7 +709,7 @@ paths:
                 observer: CIE1931_2
                 method: integrate
                 white_xyz: [96.42149427216233, 100.00000000000003, 82.50173865757395]
-                wavelengths_nm: [380.0, 390.0, 400.0, 410.0, 420.0, 430.0, 440.0, 450.0, 460.0, 470.0, 480.0, 490.0, 500.0, 510.0, 520.0, 530.0, 540.0, 550.0, 560.0, 570.0, 580.0, 590.0, 600.0, 610.0, 620.0, 630.0, 640.0, 650.0, 660.0, 670.0, 680.0, 690.0, 700.0, 710.0, 720.0, 730.0, 740.0, 750.0, 760.0, 770.0, 780.0]
+                wavelength_grid: {start_nm: 380.0, stop_nm: 780.0, count: 41}
                 incidence_deg: 45.0
                 flop_index: 8.402827537765692
                 results:
@@ -1991,7 +1995,7 @@ components:
     ColorViewing:
       type: object
       description: What the colours are taken under (common to /v1/color and /v1/multiangle).
-      required: [illuminant, observer, method, white_xyz, wavelengths_nm]
+      required: [illuminant, observer, method, white_xyz, wavelength_grid]
       properties:
         illuminant:
           type: string
@@ -2007,9 +2011,17 @@ components:
           allOf:
             - $ref: '#/components/schemas/Xyz'
           description: XYZ of the perfect diffuser (β ≡ 1) under this illuminant, observer, method and grid; Y = 100. The reference white of CIELAB and the source white of the Bradford adaptation to D65.
+        wavelength_grid:
+          type: object
+          description: The colour grid in brief (first and last wavelength, number of points), including any skipped wavelengths.
+          required: [start_nm, stop_nm, count]
+          properties:
+            start_nm: {type: number}
+            stop_nm: {type: number}
+            count: {type: integer, minimum: 2}
         wavelengths_nm:
           type: array
-          description: The colour grid, nm (a Range expanded), including any skipped wavelengths; `radiance_factor[j]` belongs to `wavelengths_nm[j]`.
+          description: Only with `include_spectrum` (/v1/color). The colour grid, nm (a Range expanded); `radiance_factor[j]` belongs to `wavelengths_nm[j]`.
           items:
             type: number
     ColorResponse:

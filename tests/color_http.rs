@@ -448,7 +448,7 @@ async fn default_grid_follows_the_sweep() {
     // 4 nm for D50 (and the other broadband illuminants), 2 nm for F11 and
     // custom SPDs, 10 nm for ASTM E308 (BENCHMARKS.md, colour grid sweep).
     let s = start().await;
-    let count = |v: &Value| v["wavelengths_nm"].as_array().unwrap().len();
+    let count = |v: &Value| v["wavelength_grid"]["count"].as_u64().unwrap();
     let (_, d50) = s.post("/v1/color", &gold_scene()).await;
     assert_eq!(count(&d50), 101);
     let mut f11 = gold_scene();

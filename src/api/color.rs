@@ -1,8 +1,10 @@
 //! `POST /v1/color`, `POST /v1/multiangle` and `POST /v1/difference`
 //! (API.md): colour from the BRDF engine, as JSON or CGATS.17.
 
+use std::collections::HashMap;
 use std::f64::consts::PI;
 use std::sync::atomic::AtomicBool;
+use std::sync::{Arc, Mutex, OnceLock};
 
 use serde::Serialize;
 use serde_json::{Map, Value};
@@ -57,7 +59,65 @@ struct Viewing {
     illuminant: Illuminant,
     observer: Observer,
     method: Method,
-    weights: TristimulusWeights,
+    weights: Arc<TristimulusWeights>,
+    /// Set for standard illuminants, whose weights are cached.
+    cache_key: Option<WeightsKey>,
+}
+
+/// What a standard illuminant's weights depend on (wavelengths by their bits).
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+struct WeightsKey {
+    illuminant: &'static str,
+    observer: &'static str,
+    e308: bool,
+    wavelengths: Vec<u64>,
+}
+
+/// Weights and needed-wavelength masks of recent standard viewings: they
+/// depend only on the grid, illuminant, observer and method, and building
+/// them is a fifth of a one-geometry colour request. Bounded; cleared when
+/// full.
+struct WeightsCache {
+    weights: HashMap<WeightsKey, Arc<TristimulusWeights>>,
+    masks: HashMap<(WeightsKey, u64), Arc<Vec<bool>>>,
+}
+
+const WEIGHTS_CACHE_ENTRIES: usize = 256;
+
+fn weights_cache() -> &'static Mutex<WeightsCache> {
+    static CACHE: OnceLock<Mutex<WeightsCache>> = OnceLock::new();
+    CACHE.get_or_init(|| {
+        Mutex::new(WeightsCache {
+            weights: HashMap::new(),
+            masks: HashMap::new(),
+        })
+    })
+}
+
+impl Viewing {
+    /// The wavelengths whose weights matter at `tolerance` (cached).
+    fn needed(&self, tolerance: f64) -> Arc<Vec<bool>> {
+        let compute = || Arc::new(self.weights.needed(0.1 * tolerance));
+        let Some(key) = &self.cache_key else {
+            return compute();
+        };
+        let mask_key = (key.clone(), tolerance.to_bits());
+        if let Some(mask) = weights_cache()
+            .lock()
+            .ok()
+            .and_then(|c| c.masks.get(&mask_key).cloned())
+        {
+            return mask;
+        }
+        let mask = compute();
+        if let Ok(mut cache) = weights_cache().lock() {
+            if cache.masks.len() >= WEIGHTS_CACHE_ENTRIES {
+                cache.masks.clear();
+            }
+            cache.masks.insert(mask_key, mask.clone());
+        }
+        mask
+    }
 }
 
 fn parse_illuminant(v: Option<&Value>) -> Result<Illuminant, ApiError> {
@@ -115,11 +175,36 @@ fn parse_viewing(obj: &Obj, limits: &Limits) -> Result<Viewing, ApiError> {
             arange(a, b, s)
         }
     };
+    let cache_key = match &illuminant {
+        Illuminant::Standard(s) => Some(WeightsKey {
+            illuminant: s.as_str(),
+            observer: observer.as_str(),
+            e308: method == Method::AstmE308,
+            wavelengths: wavelengths.iter().map(|l| l.to_bits()).collect(),
+        }),
+        Illuminant::Custom { .. } => None,
+    };
+    let cached = cache_key.as_ref().and_then(|k| {
+        weights_cache()
+            .lock()
+            .ok()
+            .and_then(|c| c.weights.get(k).cloned())
+    });
+    if let Some(weights) = cached {
+        return Ok(Viewing {
+            illuminant,
+            observer,
+            method,
+            weights,
+            cache_key,
+        });
+    }
     let wavelengths = &wavelengths;
     let weights = match method {
         Method::Integrate => integrate_weights(wavelengths, &illuminant, observer),
         Method::AstmE308 => astm_e308_weights(wavelengths, &illuminant, observer),
     }
+    .map(Arc::new)
     .map_err(|e| {
         let field = match e {
             crate::color::tristimulus::WeightsError::IlluminantRange(..)
@@ -128,11 +213,18 @@ fn parse_viewing(obj: &Obj, limits: &Limits) -> Result<Viewing, ApiError> {
         };
         ApiError::invalid(field, e.to_string())
     })?;
+    if let (Some(key), Ok(mut cache)) = (&cache_key, weights_cache().lock()) {
+        if cache.weights.len() >= WEIGHTS_CACHE_ENTRIES {
+            cache.weights.clear();
+        }
+        cache.weights.insert(key.clone(), weights.clone());
+    }
     Ok(Viewing {
         illuminant,
         observer,
         method,
         weights,
+        cache_key,
     })
 }
 
@@ -165,21 +257,22 @@ fn colors(
 ) -> Result<(Vec<ColorResult>, Plan, Vec<f64>), ApiError> {
     let w = &viewing.weights;
     let keep = if include_spectrum {
-        vec![true; w.wavelengths_nm.len()]
+        Arc::new(vec![true; w.wavelengths_nm.len()])
     } else {
-        w.needed(0.1 * scene.tolerance)
+        viewing.needed(scene.tolerance)
     };
+    let keep = keep.as_slice();
     let evaluated: Vec<f64> = w
         .wavelengths_nm
         .iter()
-        .zip(&keep)
+        .zip(keep)
         .filter(|(_, k)| **k)
         .map(|(l, _)| *l)
         .collect();
     let skipped: Vec<f64> = w
         .wavelengths_nm
         .iter()
-        .zip(&keep)
+        .zip(keep)
         .filter(|(_, k)| !**k)
         .map(|(l, _)| *l)
         .collect();
@@ -188,13 +281,13 @@ fn colors(
         weights: w
             .weights
             .iter()
-            .zip(&keep)
+            .zip(keep)
             .filter(|(_, k)| **k)
             .map(|(w, _)| *w)
             .collect(),
         white: w.white,
     };
-    let request = build_job(scene, geometries, &evaluated, limits)?;
+    let request = build_job(scene, geometries, &evaluated, limits, false)?;
     let output = request
         .job
         .run(cancel)
@@ -231,14 +324,21 @@ fn colors(
     Ok((results, output.plan, skipped))
 }
 
-fn viewing_json(v: &Viewing) -> Value {
-    serde_json::json!({
+/// The viewing part of a colour response. The grid is summarised by its
+/// ends and count; the full list only comes with the spectrum it labels.
+fn viewing_json(v: &Viewing, with_wavelengths: bool) -> Value {
+    let w = &v.weights.wavelengths_nm;
+    let mut out = serde_json::json!({
         "illuminant": v.illuminant.name(),
         "observer": v.observer.as_str(),
         "method": match v.method { Method::Integrate => "integrate", Method::AstmE308 => "astm-e308" },
         "white_xyz": v.weights.white,
-        "wavelengths_nm": v.weights.wavelengths_nm,
-    })
+        "wavelength_grid": {"start_nm": w[0], "stop_nm": w[w.len() - 1], "count": w.len()},
+    });
+    if with_wavelengths {
+        out["wavelengths_nm"] = serde_json::json!(w);
+    }
+    out
 }
 
 fn plan_json(plan: &Plan, skipped: &[f64]) -> Value {
@@ -346,7 +446,7 @@ pub fn color_response(
     )?;
     match format {
         Format::Json => {
-            let mut v = viewing_json(&viewing);
+            let mut v = viewing_json(&viewing, include_spectrum);
             v["results"] = serde_json::to_value(&results).unwrap_or(Value::Null);
             v["plan"] = plan_json(&plan, &skipped);
             Ok((
@@ -458,7 +558,7 @@ pub fn multiangle_response(
                     })
                 })
                 .collect();
-            let mut v = viewing_json(&viewing);
+            let mut v = viewing_json(&viewing, false);
             v["incidence_deg"] = INCIDENCE_DEG.into();
             v["flop_index"] = serde_json::json!(fi);
             if fi.is_none() {

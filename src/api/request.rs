@@ -736,18 +736,20 @@ pub fn parse_brdf(
         )?,
         limits.max_wavelengths,
     )?;
-    build_job(&scene, geometries, &wavelengths, limits)
+    build_job(&scene, geometries, &wavelengths, limits, true)
 }
 
 /// The engine job of `scene` at `geometries` × `wavelengths`, after the
 /// checks that need all three (source range against incidences, Cauchy
 /// varnish range, size and work limits) and the one interpolation of the
-/// metal's table onto the wavelengths.
+/// metal's table onto the wavelengths. `varnish_specular` asks for R_s per
+/// geometry and wavelength as well (only /v1/brdf reports it).
 pub fn build_job(
     scene: &Scene,
     geometries: Vec<Geometry>,
     wavelengths: &[f64],
     limits: &Limits,
+    varnish_specular: bool,
 ) -> Result<BrdfRequest, ApiError> {
     check_light_geometry(&scene.light, &geometries)?;
     if let Some(v) = &scene.surface.varnish {
@@ -789,7 +791,7 @@ pub fn build_job(
         )));
     }
     let index = scene.material.sample(wavelengths, "wavelengths_nm")?;
-    let varnish_specular = scene.surface.varnish.map(|v| {
+    let varnish_specular = scene.surface.varnish.filter(|_| varnish_specular).map(|v| {
         let mut rs = Vec::with_capacity(samples);
         for g in &geometries {
             let cos_psi = crate::model::geometry::sin_cos_polar_deg(g.incidence_deg).1;
