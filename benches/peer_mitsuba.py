@@ -1,0 +1,114 @@
+#!/usr/bin/env python3
+"""The peer comparison of BENCHMARKS.md: Mitsuba 3's `roughconductor` BSDF
+(Beckmann, complex index, LLVM-vectorised CPU variant) against `glint bench`
+on the same scene: bare metal n = 0.2, k = 3.0, alpha_u = 0.2, alpha_v = 0.3
+(Mitsuba's Beckmann alpha is the r.m.s. slope m of MODEL.md), light and view
+uniform over the hemisphere.
+
+Mitsuba is installed only for this comparison, never as a dependency of the
+service:
+
+    apt-get install libllvm19      # Mitsuba's LLVM back end (LLVM 15 aborts)
+    pip install mitsuba
+    python3 benches/peer_mitsuba.py [--threads 1] [--samples 4194304]
+
+It prints Mitsuba's BSDF evaluations per second (single precision, one
+wavelength: the `llvm_ad_mono` variant) and Glint's `brdf_exact_1lambda` and
+`brdf_exact_81lambda` figures from `glint bench --json` at the same thread count.
+"""
+
+import argparse
+import glob
+import json
+import os
+import subprocess
+import sys
+import time
+
+
+def find_llvm():
+    for pattern in ("/usr/lib/llvm-19/lib/libLLVM*.so*", "/usr/lib/x86_64-linux-gnu/libLLVM-19*.so*"):
+        hits = sorted(glob.glob(pattern))
+        if hits:
+            return hits[0]
+    return None
+
+
+def mitsuba_rate(threads, samples, repeats=5):
+    llvm = find_llvm()
+    if llvm:
+        os.environ.setdefault("DRJIT_LIBLLVM_PATH", llvm)
+    import drjit as dr
+    import mitsuba as mi
+
+    mi.set_variant("llvm_ad_mono")
+    dr.set_thread_count(threads)
+    bsdf = mi.load_dict({
+        "type": "roughconductor",
+        "distribution": "beckmann",
+        "alpha_u": 0.2,
+        "alpha_v": 0.3,
+        "eta": 0.2,
+        "k": 3.0,
+        "sample_visible": False,
+    })
+    rng = mi.PCG32(size=samples)
+
+    def hemisphere():
+        u, v = rng.next_float32(), rng.next_float32()
+        return mi.warp.square_to_uniform_hemisphere(mi.Point2f(u, v))
+
+    si = dr.zeros(mi.SurfaceInteraction3f, samples)
+    si.wi = hemisphere()
+    si.sh_frame = mi.Frame3f(mi.Vector3f(0, 0, 1))
+    wo = hemisphere()
+    ctx = mi.BSDFContext()
+    dr.eval(si.wi, wo)
+    value = bsdf.eval(ctx, si, wo)  # compile the kernel once
+    dr.eval(value)
+    dr.sync_thread()
+    best = float("inf")
+    for _ in range(repeats):
+        dr.kernel_history_clear() if hasattr(dr, "kernel_history_clear") else None
+        start = time.perf_counter()
+        value = bsdf.eval(ctx, si, wo)
+        dr.eval(value)
+        dr.sync_thread()
+        best = min(best, time.perf_counter() - start)
+    return samples / best
+
+
+def glint_rates(threads):
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    subprocess.run(["cargo", "build", "--release", "--quiet"], cwd=root, check=True)
+    out = subprocess.run(
+        [os.path.join(root, "target/release/glint"), "bench", "--json", "--threads", str(threads)],
+        cwd=root, check=True, capture_output=True, text=True,
+    ).stdout
+    return json.loads(out)["results"]
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--samples", type=int, default=1 << 22)
+    args = parser.parse_args()
+    try:
+        peer = mitsuba_rate(args.threads, args.samples)
+    except Exception as error:  # noqa: BLE001 - report and carry on with Glint's side
+        print(f"mitsuba unavailable: {error}", file=sys.stderr)
+        peer = None
+    glint = glint_rates(args.threads)
+    one = glint["brdf_exact_1lambda"]["samples_per_s"]
+    spectral = glint["brdf_exact_81lambda"]["samples_per_s"]
+    print(f"threads: {args.threads}")
+    if peer:
+        print(f"mitsuba roughconductor (llvm_ad_mono, f32): {peer:.3e} evaluations/s")
+    print(f"glint exact, 1 wavelength (f64):         {one:.3e} samples/s" + (f"  ({one / peer:.2f}x the peer)" if peer else ""))
+    print(f"glint exact, 81 wavelengths (f64):       {spectral:.3e} samples/s" + (f"  ({spectral / peer:.2f}x the peer)" if peer else ""))
+    if peer:
+        print(f"81-wavelength spectrum: glint {81e9 / spectral:.0f} ns, 81 peer evaluations {81e9 / peer:.0f} ns")
+
+
+if __name__ == "__main__":
+    main()
