@@ -12,7 +12,9 @@ use serde_json::{json, Value};
 
 use crate::api::color::{color_response, Format};
 use crate::api::Limits;
-use crate::model::{Direction, IndexSamples, Model, Pair, Roughness, SpectralTerms, Surface};
+use crate::model::{
+    batch, Direction, IndexSamples, Model, Pair, Roughness, SpectralTerms, Surface,
+};
 use crate::spectral::Database;
 
 /// Directions uniform in solid angle over the upper hemisphere, from a fixed
@@ -77,13 +79,30 @@ fn brdf_samples_per_s(pairs: &[Pair], wavelengths: usize, duration: Duration) ->
     let terms = terms(wavelengths);
     let s = surface();
     let chunk = 4096;
+    // The engine's two paths: few wavelengths go through the batch path
+    // (vectorised over geometries), many through the per-geometry one
+    // (vectorised over wavelengths).
+    let (n_v, indices) = terms.batch_parts().expect("bare metal");
     let rounds = rate(duration, || {
         pairs.par_chunks(chunk).for_each(|block| {
-            let mut out = vec![0.0; wavelengths];
-            for p in block {
-                terms.accumulate(p, &s.roughness, s.model, 1.0, &mut out);
+            if wavelengths == 1 {
+                let mut out = vec![0.0; block.len()];
+                batch::accumulate_one_wavelength(
+                    block,
+                    &s.roughness,
+                    s.model,
+                    n_v,
+                    indices[0],
+                    &mut out,
+                );
+                std::hint::black_box(&out);
+            } else {
+                let mut out = vec![0.0; wavelengths];
+                for p in block {
+                    terms.accumulate(p, &s.roughness, s.model, 1.0, &mut out);
+                }
+                std::hint::black_box(&out);
             }
-            std::hint::black_box(&out);
         });
     });
     rounds * (pairs.len() * wavelengths) as f64

@@ -11,7 +11,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use rayon::prelude::*;
 use serde::Serialize;
 
+use crate::model::fresnel::accumulate_fresnel_batch;
 use crate::model::light::{evaluate, lobe_width_deg};
+use crate::model::{batch, Pair};
 use crate::model::{Geometry, Light, LightReport, QuadratureLimits, SpectralTerms, Surface};
 
 /// Everything needed to evaluate one BRDF request.
@@ -84,6 +86,13 @@ pub struct BrdfOutput {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Cancelled;
 
+/// Up to this many wavelengths, collimated requests go through the batch
+/// path (vectorised over geometries) rather than the per-geometry one
+/// (vectorised over wavelengths).
+const BATCH_MAX_WAVELENGTHS: usize = 4;
+/// Geometries per block of the batch path.
+const BATCH_GEOMETRIES: usize = 512;
+
 const SKIP_RULE: &str = "an integral is replaced by the central ray when the source's angular spread is below a quarter of the lobe width 2·m_min and the BRDF at the source's edges agrees with the central ray to half the tolerance at every wavelength";
 
 impl BrdfJob {
@@ -117,6 +126,50 @@ impl BrdfJob {
         }
     }
 
+    /// Collimated light at a few wavelengths with a constant (or no) varnish:
+    /// geometries in blocks through the vectorised batch path
+    /// ([`crate::model::batch`]), one wavelength at a time, since there are
+    /// too few wavelengths to vectorise over. `None` when it does not apply.
+    fn run_batched(
+        &self,
+        cancel: &AtomicBool,
+        values: &mut [f64],
+        plan: &mut Plan,
+    ) -> Option<Result<(), Cancelled>> {
+        let nl = self.terms.len();
+        if !matches!(self.light, Light::Collimated) || nl > BATCH_MAX_WAVELENGTHS {
+            return None;
+        }
+        let (n_v, indices) = self.terms.batch_parts()?;
+        values
+            .par_chunks_mut(BATCH_GEOMETRIES * nl)
+            .zip(self.geometries.par_chunks(BATCH_GEOMETRIES))
+            .for_each(|(block, geometries)| {
+                if cancel.load(Ordering::Relaxed) {
+                    return;
+                }
+                let pairs: Vec<Pair> = geometries
+                    .iter()
+                    .map(|g| Pair::in_plane_deg(g.incidence_deg, g.observation_deg, g.azimuth_deg))
+                    .collect();
+                let lobes = batch::lobes(&pairs, &self.surface.roughness, self.surface.model, n_v);
+                let mut column = vec![0.0; pairs.len()];
+                for (j, index) in indices.iter().enumerate() {
+                    column.iter_mut().for_each(|v| *v = 0.0);
+                    accumulate_fresnel_batch(&lobes.cos_chi, *index, &lobes.scale, &mut column);
+                    for (i, v) in column.iter().enumerate() {
+                        block[i * nl + j] = *v;
+                    }
+                }
+            });
+        if cancel.load(Ordering::Relaxed) {
+            return Some(Err(Cancelled));
+        }
+        plan.collimated_geometries = self.geometries.len();
+        plan.quadrature_points = self.geometries.len();
+        Some(Ok(()))
+    }
+
     /// Evaluates every geometry, in parallel; returns `Err(Cancelled)` as soon
     /// as `cancel` is set.
     pub fn run(&self, cancel: &AtomicBool) -> Result<BrdfOutput, Cancelled> {
@@ -124,6 +177,12 @@ impl BrdfJob {
         let nl = self.terms.len();
         let mut values = vec![0.0; self.geometries.len() * nl];
         let mut plan = self.plan();
+        if let Some(output) = self.run_batched(cancel, &mut values, &mut plan) {
+            return output.map(|()| {
+                plan.compute_ms = started.elapsed().as_secs_f64() * 1e3;
+                BrdfOutput { values, plan }
+            });
+        }
         let reports: Vec<Option<LightReport>> = values
             .par_chunks_mut(nl.max(1))
             .zip(self.geometries.par_iter())

@@ -181,6 +181,22 @@ fn brdf_ref(c: &Case) -> (T, bool) {
     (value, near_critical)
 }
 
+/// The batch path (vectorised over geometries) of the same case.
+fn brdf_batch(c: &Case) -> f64 {
+    let roughness = Roughness::anisotropic(c.m_par, c.m_perp, c.sigma);
+    let n_v = c.n_v.unwrap_or(1.0);
+    let mut out = [0.0];
+    glint::model::batch::accumulate_one_wavelength(
+        &[Pair::in_plane_deg(c.psi, c.theta, c.phi)],
+        &roughness,
+        c.model,
+        c.n_v,
+        glint::model::fresnel::FresnelIndex::relative(c.n, c.k, n_v),
+        &mut out,
+    );
+    out[0]
+}
+
 fn brdf_f64(c: &Case) -> f64 {
     let surface = Surface {
         roughness: Roughness::anisotropic(c.m_par, c.m_perp, c.sigma),
@@ -276,29 +292,32 @@ fn f64_path_matches_double_double_reference_at_adversarial_points() {
                             n_v,
                             model,
                         };
-                        let got = brdf_f64(&case);
                         let (want, near_critical) = brdf_ref(&case);
-                        let want_hi = want.hi();
-                        let label = format!("{model:?} n_v={n_v:?} m=({m_par},{m_perp},{sigma}) N={n}+{k}i at ({psi},{theta},{phi})");
-                        assert!(got.is_finite() && got >= 0.0, "{label}: {got}");
-                        // Zero in exact arithmetic: |L + E| = 0, cos α ≤ 0, or an
-                        // index-matched interface (n = n_v, κ = 0), which the
-                        // double-double reference reproduces only to ~1e-27.
-                        let index_matched = k == 0.0 && n == n_v.unwrap_or(1.0);
-                        if want_hi == 0.0 || index_matched {
-                            assert!(got < 1e-25, "{label}: exact zero, got {got}");
-                            continue;
+                        for (path, got) in
+                            [("scalar", brdf_f64(&case)), ("batch", brdf_batch(&case))]
+                        {
+                            let want_hi = want.hi();
+                            let label = format!("{path}: {model:?} n_v={n_v:?} m=({m_par},{m_perp},{sigma}) N={n}+{k}i at ({psi},{theta},{phi})");
+                            assert!(got.is_finite() && got >= 0.0, "{label}: {got}");
+                            // Zero in exact arithmetic: |L + E| = 0, cos α ≤ 0, or an
+                            // index-matched interface (n = n_v, κ = 0), which the
+                            // double-double reference reproduces only to ~1e-27.
+                            let index_matched = k == 0.0 && n == n_v.unwrap_or(1.0);
+                            if want_hi == 0.0 || index_matched {
+                                assert!(got < 1e-25, "{label}: exact zero, got {got}");
+                                continue;
+                            }
+                            if want_hi < 1e-250 {
+                                continue;
+                            }
+                            let rel = ((t(got) - want) / want).abs().hi();
+                            let tol = if near_critical { 1e-6 } else { 1e-10 };
+                            assert!(rel <= tol, "{label}: {got} vs {want_hi} (rel {rel:e})");
+                            if !near_critical && rel > worst.0 {
+                                worst = (rel, label);
+                            }
+                            checked += 1;
                         }
-                        if want_hi < 1e-250 {
-                            continue;
-                        }
-                        let rel = ((t(got) - want) / want).abs().hi();
-                        let tol = if near_critical { 1e-6 } else { 1e-10 };
-                        assert!(rel <= tol, "{label}: {got} vs {want_hi} (rel {rel:e})");
-                        if !near_critical && rel > worst.0 {
-                            worst = (rel, label);
-                        }
-                        checked += 1;
                     }
                 }
             }

@@ -203,6 +203,23 @@ impl SpectralTerms {
         matches!(self.varnish, VarnishTerms::Dispersive(_))
     }
 
+    /// For the batch path: the constant varnish index (`None` for bare metal)
+    /// and the per-wavelength relative indices; `None` when the varnish
+    /// disperses (refraction then differs per wavelength).
+    pub fn batch_parts(&self) -> Option<(Option<f64>, Vec<FresnelIndex>)> {
+        let n_v = match self.varnish {
+            VarnishTerms::None => None,
+            VarnishTerms::Constant(n_v) => Some(n_v),
+            VarnishTerms::Dispersive(_) => return None,
+        };
+        Some((
+            n_v,
+            (0..self.len())
+                .map(|i| self.fresnel_index.index(i))
+                .collect(),
+        ))
+    }
+
     /// Adds `weight` · BRDF(λ) of the air pair `pair` to `out` (one slot per
     /// wavelength). Returns false, having touched nothing, when the BRDF is
     /// zero at every wavelength. The lobe is computed once unless the

@@ -77,6 +77,11 @@ impl Roughness {
         }
     }
 
+    /// (cos σ, sin σ) of the stroke direction.
+    pub fn stroke_direction(&self) -> (f64, f64) {
+        (self.cos_sigma, self.sin_sigma)
+    }
+
     /// The smallest slope r.m.s., which sets the narrowest lobe width.
     pub fn m_min(&self) -> f64 {
         self.m_par.min(self.m_perp)

@@ -223,6 +223,35 @@ fn accumulate_fresnel_dispatch(
     }
 }
 
+/// `out[i] += scale[i] · F(cos_chi[i], index)`: one wavelength over many
+/// geometries (the batch path of [`super::batch`]), vectorised like
+/// [`accumulate_fresnel`] and equal to [`fresnel`] bit for bit.
+pub fn accumulate_fresnel_batch(
+    cos_chi: &[f64],
+    index: FresnelIndex,
+    scale: &[f64],
+    out: &mut [f64],
+) {
+    accumulate_fresnel_batch_dispatch(cos_chi, index.u0, index.n_kappa, scale, out)
+}
+
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512dq+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "aarch64+neon"
+))]
+fn accumulate_fresnel_batch_dispatch(
+    cos_chi: &[f64],
+    u0: f64,
+    n_kappa: f64,
+    scale: &[f64],
+    out: &mut [f64],
+) {
+    for ((slot, &c), &s) in out.iter_mut().zip(cos_chi).zip(scale) {
+        *slot += s * fresnel_at::<true>(&FacetAngle::new(c), u0, n_kappa);
+    }
+}
+
 /// Transmittance 1 − F(χ) of a clear dielectric of index `n_v` ≥ 1 entered
 /// from air (MODEL.md §"Numerics"): with a = sqrt((n_v − 1)(n_v + 1) + cos²χ),
 /// T⊥ = 4a cos χ/(a + cos χ)² and T∥ = 4n_v² a cos χ/(n_v² cos χ + a)²,

@@ -6,9 +6,11 @@
 //! * [`fresnel`] — F (Eq. 13, 14, 17) and the varnish transmittances;
 //! * [`varnish`] — the clear layer, n_v constant or Cauchy (Eq. 20–25);
 //! * [`brdf`] — the assembled BRDF, bare (Eq. 7) and varnished (Eq. 26), both variants;
+//! * [`batch`] — the same BRDF for many geometries at once, vectorised;
 //! * [`light`] — collimated, extended (Eq. 27–32) and point sources;
 //! * [`quadrature`] — the adaptive Gauss–Kronrod rule the sources integrate with.
 
+pub mod batch;
 pub mod brdf;
 pub mod distribution;
 pub mod fresnel;
