@@ -116,6 +116,24 @@ fn brdf_bench(c: &mut Criterion) {
                 black_box(&out);
             })
         });
+        if count == 1 {
+            // The engine's path for few wavelengths: vectorised over geometries.
+            let (n_v, indices) = terms.batch_parts().unwrap();
+            let mut column = vec![0.0; pairs.len()];
+            g.bench_function("anisotropic_bare_physical_batch", |b| {
+                b.iter(|| {
+                    glint::model::batch::accumulate_one_wavelength(
+                        &pairs,
+                        &surface.roughness,
+                        surface.model,
+                        n_v,
+                        indices[0],
+                        &mut column,
+                    );
+                    black_box(&column);
+                })
+            });
+        }
         g.finish();
     }
 }
