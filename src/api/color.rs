@@ -12,7 +12,8 @@ use serde_json::{Map, Value};
 use super::error::ApiError;
 use super::json::{choice, in_range, kind, numbers, parse_body, Obj};
 use super::request::{
-    build_job, parse_geometry, parse_scene, parse_wavelengths, Limits, Scene, SCENE_KEYS,
+    build_job, estimated_work, parse_geometry, parse_scene, parse_wavelengths, Limits, Scene,
+    SCENE_KEYS,
 };
 use crate::color::cgats::{iso8601_utc, CgatsTable, CgatsValue};
 use crate::color::cie::{Observer, StandardIlluminant};
@@ -409,89 +410,6 @@ fn spectral_fields(v: &Viewing) -> Vec<String> {
         .collect()
 }
 
-/// Answers a /v1/color body.
-pub fn color_response(
-    body: &[u8],
-    db: &Database,
-    limits: &Limits,
-    format: Format,
-    cancel: &AtomicBool,
-) -> Result<(Vec<u8>, Format), ApiError> {
-    let map = parse_body(body)?;
-    let obj = Obj::root(&map);
-    let mut keys: Vec<&str> = SCENE_KEYS.to_vec();
-    keys.extend([
-        "geometry",
-        "wavelengths_nm",
-        "illuminant",
-        "observer",
-        "method",
-        "include_spectrum",
-    ]);
-    obj.only(&keys)?;
-    let scene = parse_scene(&obj, db)?;
-    let geometries = parse_geometry(
-        obj.required("geometry", "a list of geometries or a scan")?,
-        limits.max_geometries,
-    )?;
-    let viewing = parse_viewing(&obj, limits)?;
-    let include_spectrum = include_spectrum(&map)?;
-    let (results, plan, skipped) = colors(
-        &scene,
-        geometries,
-        &viewing,
-        include_spectrum,
-        limits,
-        cancel,
-    )?;
-    match format {
-        Format::Json => {
-            let mut v = viewing_json(&viewing, include_spectrum);
-            v["results"] = serde_json::to_value(&results).unwrap_or(Value::Null);
-            v["plan"] = plan_json(&plan, &skipped);
-            Ok((
-                serde_json::to_vec(&v).map_err(|_| ApiError::internal())?,
-                format,
-            ))
-        }
-        Format::Cgats => {
-            let mut fields = cgats_fields(&["INCIDENCE_DEG", "OBSERVATION_DEG", "AZIMUTH_DEG"]);
-            let mut keywords = cgats_header(&viewing, "Glint /v1/color: colour of the scene per geometry (Y = 100 for the perfect diffuser)".into());
-            if include_spectrum {
-                fields.extend(spectral_fields(&viewing));
-                keywords.extend(spectral_keywords(&viewing));
-            }
-            let rows = results
-                .iter()
-                .enumerate()
-                .map(|(i, r)| {
-                    let mut row = vec![
-                        CgatsValue::Int(i as i64 + 1),
-                        CgatsValue::Text(format!(
-                            "{}/{}/{}",
-                            r.incidence_deg, r.observation_deg, r.azimuth_deg
-                        )),
-                        CgatsValue::Number(r.incidence_deg),
-                        CgatsValue::Number(r.observation_deg),
-                        CgatsValue::Number(r.azimuth_deg),
-                    ];
-                    row.extend(r.xyz.iter().chain(&r.lab).map(|&x| CgatsValue::Number(x)));
-                    if let Some(beta) = &r.radiance_factor {
-                        row.extend(beta.iter().map(|b| CgatsValue::Number(100.0 * b)));
-                    }
-                    row
-                })
-                .collect();
-            let table = CgatsTable {
-                keywords,
-                fields,
-                rows,
-            };
-            Ok((table.to_text().into_bytes(), format))
-        }
-    }
-}
-
 fn spectral_keywords(v: &Viewing) -> Vec<(String, String)> {
     let w = &v.weights.wavelengths_nm;
     vec![
@@ -514,108 +432,6 @@ fn include_spectrum(map: &Map<String, Value>) -> Result<bool, ApiError> {
                 kind(other)
             ),
         )),
-    }
-}
-
-/// Answers a /v1/multiangle body.
-pub fn multiangle_response(
-    body: &[u8],
-    db: &Database,
-    limits: &Limits,
-    format: Format,
-    cancel: &AtomicBool,
-) -> Result<(Vec<u8>, Format), ApiError> {
-    let map = parse_body(body)?;
-    let obj = Obj::root(&map);
-    let mut keys: Vec<&str> = SCENE_KEYS.to_vec();
-    keys.extend(["wavelengths_nm", "illuminant", "observer", "method"]);
-    obj.only(&keys)?;
-    let scene = parse_scene(&obj, db)?;
-    let viewing = parse_viewing(&obj, limits)?;
-    let geometries: Vec<Geometry> = ASPECULAR_DEG
-        .iter()
-        .map(|&g| {
-            let (theta, phi) = observation_of_aspecular(g);
-            Geometry {
-                incidence_deg: INCIDENCE_DEG,
-                observation_deg: theta,
-                azimuth_deg: phi,
-            }
-        })
-        .collect();
-    let (results, plan, skipped) = colors(&scene, geometries, &viewing, false, limits, cancel)?;
-    let l_at = |gamma: f64| results[ASPECULAR_DEG.iter().position(|&g| g == gamma).unwrap()].lab[0];
-    let fi = flop_index(l_at(15.0), l_at(45.0), l_at(110.0));
-    match format {
-        Format::Json => {
-            let rows: Vec<Value> = results
-                .iter()
-                .zip(ASPECULAR_DEG)
-                .map(|(r, g)| {
-                    serde_json::json!({
-                        "aspecular_deg": g, "observation_deg": r.observation_deg, "azimuth_deg": r.azimuth_deg,
-                        "lab": r.lab, "lch": r.lch, "xyz": r.xyz, "srgb_hex": r.srgb_hex,
-                    })
-                })
-                .collect();
-            let mut v = viewing_json(&viewing, false);
-            v["incidence_deg"] = INCIDENCE_DEG.into();
-            v["flop_index"] = serde_json::json!(fi);
-            if fi.is_none() {
-                v["flop_index_note"] =
-                    "undefined: L*15 is below L*110 (no flop) or L*45 is not positive".into();
-            }
-            v["results"] = Value::Array(rows);
-            v["plan"] = plan_json(&plan, &skipped);
-            Ok((
-                serde_json::to_vec(&v).map_err(|_| ApiError::internal())?,
-                format,
-            ))
-        }
-        Format::Cgats => {
-            let fields = cgats_fields(&[
-                "ASPECULAR_DEG",
-                "INCIDENCE_DEG",
-                "OBSERVATION_DEG",
-                "AZIMUTH_DEG",
-            ]);
-            let mut keywords = cgats_header(
-                &viewing,
-                "Glint /v1/multiangle: 45° incidence, aspecular angles -15, 15, 25, 45, 75, 110"
-                    .into(),
-            );
-            keywords.push((
-                "FLOP_INDEX".into(),
-                fi.map_or("undefined".into(), |f| format!("{f:.4}")),
-            ));
-            let rows = results
-                .iter()
-                .zip(ASPECULAR_DEG)
-                .enumerate()
-                .map(|(i, (r, g))| {
-                    let mut row = vec![
-                        CgatsValue::Int(i as i64 + 1),
-                        CgatsValue::Text(format!("45as{g}")),
-                        CgatsValue::Number(g),
-                        CgatsValue::Number(INCIDENCE_DEG),
-                        CgatsValue::Number(r.observation_deg),
-                        CgatsValue::Number(r.azimuth_deg),
-                    ];
-                    row.extend(r.xyz.iter().chain(&r.lab).map(|&x| CgatsValue::Number(x)));
-                    row
-                })
-                .collect();
-            Ok((
-                CgatsTable {
-                    keywords,
-                    fields,
-                    rows,
-                }
-                .to_text()
-                .into_bytes(),
-                format,
-            ))
-        }
     }
 }
 
@@ -685,4 +501,297 @@ pub fn difference_response(body: &[u8]) -> Result<Vec<u8>, ApiError> {
         })
         .collect::<Result<_, ApiError>>()?;
     serde_json::to_vec(&serde_json::json!({ "results": results })).map_err(|_| ApiError::internal())
+}
+
+/// Parses and validates a /v1/color body (cheap: no BRDF is evaluated).
+pub fn prepare_color(
+    body: &[u8],
+    db: &Database,
+    limits: &Limits,
+    format: Format,
+) -> Result<PreparedColor, ApiError> {
+    let map = parse_body(body)?;
+    let obj = Obj::root(&map);
+    let mut keys: Vec<&str> = SCENE_KEYS.to_vec();
+    keys.extend([
+        "geometry",
+        "wavelengths_nm",
+        "illuminant",
+        "observer",
+        "method",
+        "include_spectrum",
+    ]);
+    obj.only(&keys)?;
+    let scene = parse_scene(&obj, db)?;
+    let geometries = parse_geometry(
+        obj.required("geometry", "a list of geometries or a scan")?,
+        limits.max_geometries,
+    )?;
+    let viewing = parse_viewing(&obj, limits)?;
+    let include_spectrum = include_spectrum(&map)?;
+    Ok(PreparedColor {
+        kind: ColorKind::Color,
+        scene,
+        geometries,
+        viewing,
+        include_spectrum,
+        format,
+    })
+}
+
+/// Parses and validates a /v1/multiangle body (cheap: no BRDF is evaluated).
+pub fn prepare_multiangle(
+    body: &[u8],
+    db: &Database,
+    limits: &Limits,
+    format: Format,
+) -> Result<PreparedColor, ApiError> {
+    let map = parse_body(body)?;
+    let obj = Obj::root(&map);
+    let mut keys: Vec<&str> = SCENE_KEYS.to_vec();
+    keys.extend(["wavelengths_nm", "illuminant", "observer", "method"]);
+    obj.only(&keys)?;
+    let scene = parse_scene(&obj, db)?;
+    let viewing = parse_viewing(&obj, limits)?;
+    let geometries: Vec<Geometry> = ASPECULAR_DEG
+        .iter()
+        .map(|&g| {
+            let (theta, phi) = observation_of_aspecular(g);
+            Geometry {
+                incidence_deg: INCIDENCE_DEG,
+                observation_deg: theta,
+                azimuth_deg: phi,
+            }
+        })
+        .collect();
+    Ok(PreparedColor {
+        kind: ColorKind::Multiangle,
+        scene,
+        geometries,
+        viewing,
+        include_spectrum: false,
+        format,
+    })
+}
+
+/// Which colour endpoint a prepared request answers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum ColorKind {
+    Color,
+    Multiangle,
+}
+
+/// A validated colour request, ready to be evaluated.
+pub struct PreparedColor {
+    kind: ColorKind,
+    scene: Scene,
+    geometries: Vec<Geometry>,
+    viewing: Viewing,
+    include_spectrum: bool,
+    format: Format,
+}
+
+impl PreparedColor {
+    /// Integrand evaluations × wavelengths the request will cost, before
+    /// skipping negligible wavelengths (an upper bound of the usual case).
+    pub fn work(&self, limits: &Limits) -> f64 {
+        estimated_work(
+            &self.scene,
+            &self.geometries,
+            self.viewing.weights.wavelengths_nm.len(),
+            limits,
+        )
+    }
+
+    /// Evaluates the request and formats the answer.
+    pub fn answer(
+        self,
+        limits: &Limits,
+        cancel: &AtomicBool,
+    ) -> Result<(Vec<u8>, Format), ApiError> {
+        match self.kind {
+            ColorKind::Color => self.answer_color(limits, cancel),
+            ColorKind::Multiangle => self.answer_multiangle(limits, cancel),
+        }
+    }
+
+    fn answer_color(
+        self,
+        limits: &Limits,
+        cancel: &AtomicBool,
+    ) -> Result<(Vec<u8>, Format), ApiError> {
+        let PreparedColor {
+            scene,
+            geometries,
+            viewing,
+            include_spectrum,
+            format,
+            ..
+        } = self;
+        let (results, plan, skipped) = colors(
+            &scene,
+            geometries,
+            &viewing,
+            include_spectrum,
+            limits,
+            cancel,
+        )?;
+        match format {
+            Format::Json => {
+                let mut v = viewing_json(&viewing, include_spectrum);
+                v["results"] = serde_json::to_value(&results).unwrap_or(Value::Null);
+                v["plan"] = plan_json(&plan, &skipped);
+                Ok((
+                    serde_json::to_vec(&v).map_err(|_| ApiError::internal())?,
+                    format,
+                ))
+            }
+            Format::Cgats => {
+                let mut fields = cgats_fields(&["INCIDENCE_DEG", "OBSERVATION_DEG", "AZIMUTH_DEG"]);
+                let mut keywords = cgats_header(&viewing, "Glint /v1/color: colour of the scene per geometry (Y = 100 for the perfect diffuser)".into());
+                if include_spectrum {
+                    fields.extend(spectral_fields(&viewing));
+                    keywords.extend(spectral_keywords(&viewing));
+                }
+                let rows = results
+                    .iter()
+                    .enumerate()
+                    .map(|(i, r)| {
+                        let mut row = vec![
+                            CgatsValue::Int(i as i64 + 1),
+                            CgatsValue::Text(format!(
+                                "{}/{}/{}",
+                                r.incidence_deg, r.observation_deg, r.azimuth_deg
+                            )),
+                            CgatsValue::Number(r.incidence_deg),
+                            CgatsValue::Number(r.observation_deg),
+                            CgatsValue::Number(r.azimuth_deg),
+                        ];
+                        row.extend(r.xyz.iter().chain(&r.lab).map(|&x| CgatsValue::Number(x)));
+                        if let Some(beta) = &r.radiance_factor {
+                            row.extend(beta.iter().map(|b| CgatsValue::Number(100.0 * b)));
+                        }
+                        row
+                    })
+                    .collect();
+                let table = CgatsTable {
+                    keywords,
+                    fields,
+                    rows,
+                };
+                Ok((table.to_text().into_bytes(), format))
+            }
+        }
+    }
+
+    fn answer_multiangle(
+        self,
+        limits: &Limits,
+        cancel: &AtomicBool,
+    ) -> Result<(Vec<u8>, Format), ApiError> {
+        let PreparedColor {
+            scene,
+            geometries,
+            viewing,
+            format,
+            ..
+        } = self;
+        let (results, plan, skipped) = colors(&scene, geometries, &viewing, false, limits, cancel)?;
+        let l_at =
+            |gamma: f64| results[ASPECULAR_DEG.iter().position(|&g| g == gamma).unwrap()].lab[0];
+        let fi = flop_index(l_at(15.0), l_at(45.0), l_at(110.0));
+        match format {
+            Format::Json => {
+                let rows: Vec<Value> = results
+                .iter()
+                .zip(ASPECULAR_DEG)
+                .map(|(r, g)| {
+                    serde_json::json!({
+                        "aspecular_deg": g, "observation_deg": r.observation_deg, "azimuth_deg": r.azimuth_deg,
+                        "lab": r.lab, "lch": r.lch, "xyz": r.xyz, "srgb_hex": r.srgb_hex,
+                    })
+                })
+                .collect();
+                let mut v = viewing_json(&viewing, false);
+                v["incidence_deg"] = INCIDENCE_DEG.into();
+                v["flop_index"] = serde_json::json!(fi);
+                if fi.is_none() {
+                    v["flop_index_note"] =
+                        "undefined: L*15 is below L*110 (no flop) or L*45 is not positive".into();
+                }
+                v["results"] = Value::Array(rows);
+                v["plan"] = plan_json(&plan, &skipped);
+                Ok((
+                    serde_json::to_vec(&v).map_err(|_| ApiError::internal())?,
+                    format,
+                ))
+            }
+            Format::Cgats => {
+                let fields = cgats_fields(&[
+                    "ASPECULAR_DEG",
+                    "INCIDENCE_DEG",
+                    "OBSERVATION_DEG",
+                    "AZIMUTH_DEG",
+                ]);
+                let mut keywords = cgats_header(
+                &viewing,
+                "Glint /v1/multiangle: 45° incidence, aspecular angles -15, 15, 25, 45, 75, 110"
+                    .into(),
+            );
+                keywords.push((
+                    "FLOP_INDEX".into(),
+                    fi.map_or("undefined".into(), |f| format!("{f:.4}")),
+                ));
+                let rows = results
+                    .iter()
+                    .zip(ASPECULAR_DEG)
+                    .enumerate()
+                    .map(|(i, (r, g))| {
+                        let mut row = vec![
+                            CgatsValue::Int(i as i64 + 1),
+                            CgatsValue::Text(format!("45as{g}")),
+                            CgatsValue::Number(g),
+                            CgatsValue::Number(INCIDENCE_DEG),
+                            CgatsValue::Number(r.observation_deg),
+                            CgatsValue::Number(r.azimuth_deg),
+                        ];
+                        row.extend(r.xyz.iter().chain(&r.lab).map(|&x| CgatsValue::Number(x)));
+                        row
+                    })
+                    .collect();
+                Ok((
+                    CgatsTable {
+                        keywords,
+                        fields,
+                        rows,
+                    }
+                    .to_text()
+                    .into_bytes(),
+                    format,
+                ))
+            }
+        }
+    }
+}
+
+/// Answers a /v1/color body.
+pub fn color_response(
+    body: &[u8],
+    db: &Database,
+    limits: &Limits,
+    format: Format,
+    cancel: &AtomicBool,
+) -> Result<(Vec<u8>, Format), ApiError> {
+    prepare_color(body, db, limits, format)?.answer(limits, cancel)
+}
+
+/// Answers a /v1/multiangle body.
+pub fn multiangle_response(
+    body: &[u8],
+    db: &Database,
+    limits: &Limits,
+    format: Format,
+    cancel: &AtomicBool,
+) -> Result<(Vec<u8>, Format), ApiError> {
+    prepare_multiangle(body, db, limits, format)?.answer(limits, cancel)
 }

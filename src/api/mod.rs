@@ -342,29 +342,42 @@ fn formatted(body: Vec<u8>, format: color::Format) -> Response {
     ([(header::CONTENT_TYPE, content_type)], body).into_response()
 }
 
-/// The signature shared by the colour answers (`/v1/color`, `/v1/multiangle`).
-type ColorAnswer = fn(
-    &[u8],
-    &Database,
-    &Limits,
-    color::Format,
-    &AtomicBool,
-) -> Result<(Vec<u8>, color::Format), ApiError>;
+/// Requests whose body is at most this long are parsed on the async runtime
+/// (a few tens of µs at most) to learn their size.
+const INLINE_BODY_BYTES: usize = 16 << 10;
+/// Requests needing at most this many evaluations (geometries × wavelengths ×
+/// quadrature points; about 0.2 ms) are answered right there: handing them to
+/// the blocking pool costs more than computing them. Anything larger runs off
+/// the runtime.
+const INLINE_WORK: f64 = 2e4;
+
+/// Prepares a colour request (`/v1/color` or `/v1/multiangle`).
+type PrepareColor =
+    fn(&[u8], &Database, &Limits, color::Format) -> Result<color::PreparedColor, ApiError>;
 
 async fn color_like(
     state: AppState,
     headers: HeaderMap,
     uri: Uri,
     body: Body,
-    answer: ColorAnswer,
+    prepare: PrepareColor,
 ) -> Result<Response, ApiError> {
     let format = negotiate(&headers, &uri)?;
     let bytes = read_body(body, state.limits.max_body_bytes).await?;
     let (db, limits) = (state.db.clone(), state.limits);
-    let (out, format) = compute(&state, move |cancel| {
-        answer(&bytes, &db, &limits, format, cancel)
-    })
-    .await?;
+    let (out, format) = if bytes.len() <= INLINE_BODY_BYTES {
+        let prepared = prepare(&bytes, &db, &limits, format)?;
+        if prepared.work(&limits) <= INLINE_WORK {
+            prepared.answer(&limits, &AtomicBool::new(false))?
+        } else {
+            compute(&state, move |cancel| prepared.answer(&limits, cancel)).await?
+        }
+    } else {
+        compute(&state, move |cancel| {
+            prepare(&bytes, &db, &limits, format)?.answer(&limits, cancel)
+        })
+        .await?
+    };
     Ok(formatted(out, format))
 }
 
@@ -374,7 +387,7 @@ async fn color(
     uri: Uri,
     body: Body,
 ) -> Result<Response, ApiError> {
-    color_like(state, headers, uri, body, color::color_response).await
+    color_like(state, headers, uri, body, color::prepare_color).await
 }
 
 async fn multiangle(
@@ -383,7 +396,7 @@ async fn multiangle(
     uri: Uri,
     body: Body,
 ) -> Result<Response, ApiError> {
-    color_like(state, headers, uri, body, color::multiangle_response).await
+    color_like(state, headers, uri, body, color::prepare_multiangle).await
 }
 
 async fn difference(State(state): State<AppState>, body: Body) -> Result<Response, ApiError> {

@@ -739,6 +739,28 @@ pub fn parse_brdf(
     build_job(&scene, geometries, &wavelengths, limits, true)
 }
 
+/// Geometries × wavelengths × typical quadrature points per geometry: the
+/// work a request asks for, known before any of it is done.
+pub fn estimated_work(
+    scene: &Scene,
+    geometries: &[Geometry],
+    wavelengths: usize,
+    limits: &Limits,
+) -> f64 {
+    geometries
+        .iter()
+        .map(|g| {
+            typical_evaluations(
+                &scene.light,
+                g,
+                &scene.surface.roughness,
+                &limits.quadrature,
+            ) as f64
+        })
+        .sum::<f64>()
+        * wavelengths as f64
+}
+
 /// The engine job of `scene` at `geometries` × `wavelengths`, after the
 /// checks that need all three (source range against incidences, Cauchy
 /// varnish range, size and work limits) and the one interpolation of the
@@ -772,18 +794,7 @@ pub fn build_job(
             limits.max_samples
         )));
     }
-    let work: f64 = geometries
-        .iter()
-        .map(|g| {
-            typical_evaluations(
-                &scene.light,
-                g,
-                &scene.surface.roughness,
-                &limits.quadrature,
-            ) as f64
-        })
-        .sum::<f64>()
-        * wavelengths.len() as f64;
+    let work = estimated_work(scene, &geometries, wavelengths.len(), limits);
     if work > limits.max_work {
         return Err(ApiError::too_large(format!(
             "the request needs about {work:.3e} evaluations (geometries × wavelengths × quadrature points); the limit is {:.1e} — use fewer geometries or wavelengths, a narrower source or a rougher surface",
