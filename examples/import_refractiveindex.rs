@@ -8,7 +8,7 @@
 //! Usage:
 //!
 //! ```text
-//! cargo run --example import_refractiveindex -- /work/shared/data/refractiveindex data/metals
+//! cargo run --example import_refractiveindex -- ../shared/data/refractiveindex data/metals
 //! ```
 //!
 //! The first argument is the directory holding the source `<Metal>-<Dataset>.yml`
@@ -921,7 +921,7 @@ not a guess.
 ## Regenerating
 
 ```sh
-cargo run --example import_refractiveindex -- /work/shared/data/refractiveindex data/metals
+cargo run --example import_refractiveindex -- ../shared/data/refractiveindex data/metals
 ```
 
 The source files and their provenance are described in `SOURCES.md` next to them. To add a
@@ -949,7 +949,9 @@ service with
 glint serve --data DIR
 ```
 
-or send the table inline in a request instead of a material id (numbers illustrative):
+Its tables add to the compiled-in ones, or replace those with the same id; they are validated
+at start-up (ascending wavelengths, n > 0, k ≥ 0), and a bad row stops the service with an
+error that names the file and line. Or send the table inline in a request instead of a material id (numbers illustrative):
 
 ```json
 {{\"material\": {{\"nk\": {{\"wavelengths_nm\": [400, 550, 700], \"n\": [1.2, 1.0, 0.9], \"k\": [2.1, 2.6, 3.4]}}}}}}
