@@ -288,50 +288,67 @@ fn ascii_json(json: &str) -> String {
     out
 }
 
-/// `?format=npy` or `Accept: application/x-npy` for /v1/brdf.
-fn wants_npy(headers: &HeaderMap, uri: &Uri) -> Result<bool, ApiError> {
+/// The response format a request asks for: `?format=NAME` wins over an
+/// `Accept` header naming one of the media types; otherwise `default`. An
+/// unknown `format` value is a 422 that lists the allowed names.
+fn requested_format<F: Copy>(
+    headers: &HeaderMap,
+    uri: &Uri,
+    default: (&str, F),
+    others: &[(&str, &str, F)],
+) -> Result<F, ApiError> {
     for pair in uri.query().unwrap_or("").split('&') {
         if let Some(value) = pair.strip_prefix("format=") {
-            return match value {
-                "npy" => Ok(true),
-                "json" => Ok(false),
-                other => Err(ApiError::invalid(
-                    "format",
-                    format!("unknown format '{other}' for /v1/brdf; allowed: json, npy"),
-                )),
-            };
+            if value == default.0 {
+                return Ok(default.1);
+            }
+            return others
+                .iter()
+                .find(|(name, _, _)| *name == value)
+                .map(|o| o.2)
+                .ok_or_else(|| {
+                    let names: Vec<&str> = std::iter::once(default.0)
+                        .chain(others.iter().map(|o| o.0))
+                        .collect();
+                    ApiError::invalid(
+                        "format",
+                        format!(
+                            "unknown format '{value}' for {}; allowed: {}",
+                            uri.path(),
+                            names.join(", ")
+                        ),
+                    )
+                });
         }
     }
     let accept = headers
         .get(header::ACCEPT)
         .and_then(|v| v.to_str().ok())
         .unwrap_or("");
-    Ok(accept.contains("application/x-npy"))
+    Ok(others
+        .iter()
+        .find(|(_, mime, _)| accept.contains(mime))
+        .map_or(default.1, |o| o.2))
 }
 
-/// The response format asked for: `?format=json|cgats` wins over `Accept`.
+/// `?format=npy` or `Accept: application/x-npy` for /v1/brdf.
+fn wants_npy(headers: &HeaderMap, uri: &Uri) -> Result<bool, ApiError> {
+    requested_format(
+        headers,
+        uri,
+        ("json", false),
+        &[("npy", "application/x-npy", true)],
+    )
+}
+
+/// `?format=cgats` or `Accept: application/x-cgats` for the colour routes.
 fn negotiate(headers: &HeaderMap, uri: &Uri) -> Result<color::Format, ApiError> {
-    for pair in uri.query().unwrap_or("").split('&') {
-        if let Some(value) = pair.strip_prefix("format=") {
-            return match value {
-                "cgats" => Ok(color::Format::Cgats),
-                "json" => Ok(color::Format::Json),
-                other => Err(ApiError::invalid(
-                    "format",
-                    format!("unknown format '{other}'; allowed: json, cgats"),
-                )),
-            };
-        }
-    }
-    let accept = headers
-        .get(header::ACCEPT)
-        .and_then(|v| v.to_str().ok())
-        .unwrap_or("");
-    Ok(if accept.contains("application/x-cgats") {
-        color::Format::Cgats
-    } else {
-        color::Format::Json
-    })
+    requested_format(
+        headers,
+        uri,
+        ("json", color::Format::Json),
+        &[("cgats", "application/x-cgats", color::Format::Cgats)],
+    )
 }
 
 fn formatted(body: Vec<u8>, format: color::Format) -> Response {
