@@ -15,6 +15,34 @@
 //! * [`api`] — the HTTP shell (axum): request parsing, validation, errors, routes;
 //! * [`cli`] — `glint serve`, `glint eval` and `glint bench` ([`bench`]).
 
+//! # Example
+//!
+//! The BRDF of the paper's iron (2.29 + 3.37i) under a 1.5 varnish, m = 0.03,
+//! at the mirror direction of 17° incidence, at one wavelength:
+//!
+//! ```
+//! use glint::model::{IndexSamples, Model, Pair, Roughness, SpectralTerms, Varnish, VarnishIndex};
+//!
+//! let varnish = Varnish { index: VarnishIndex::Constant(1.5) };
+//! let terms = SpectralTerms::new(
+//!     &IndexSamples { wavelengths_nm: vec![650.0], n: vec![2.29], kappa: vec![3.37] },
+//!     Some(&varnish),
+//! );
+//! let mut brdf = [0.0];
+//! terms.accumulate(
+//!     &Pair::in_plane_deg(17.0, 17.0, 0.0),
+//!     &Roughness::isotropic(0.03),
+//!     Model::Physical,
+//!     1.0,
+//!     &mut brdf,
+//! );
+//! // At the mirror direction H = N inside the varnish too: D_n = 1/(π m²),
+//! // G = 1, so f = T_s(17°)² F(ψ_v) / (4 π m² cos²ψ_v n_v²) with
+//! // ψ_v = asin(sin 17°/1.5) = 11.24°, T_s = 0.9599 and F = 0.4658 for
+//! // N/n_v = 1.527 + 2.247i: 17.53 sr⁻¹.
+//! assert!((brdf[0] - 17.53).abs() < 0.01, "{}", brdf[0]);
+//! ```
+
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 

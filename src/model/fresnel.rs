@@ -59,6 +59,14 @@ impl FresnelIndex {
 ///
 /// Returns a value in [0, 1]; F(90°) = 1 except for an index-matched
 /// interface (n = 1, κ = 0), which reflects nothing at any angle.
+///
+/// ```
+/// use glint::model::fresnel::{fresnel, FresnelIndex};
+/// // Glass at normal incidence reflects ((n − 1)/(n + 1))² = 4 %.
+/// assert!((fresnel(1.0, FresnelIndex::new(1.5, 0.0)) - 0.04).abs() < 1e-15);
+/// // Every interface but an index-matched one reflects all at grazing incidence.
+/// assert_eq!(fresnel(0.0, FresnelIndex::new(2.29, 3.37)), 1.0);
+/// ```
 pub fn fresnel(cos_chi: f64, index: FresnelIndex) -> f64 {
     let facet = FacetAngle::new(cos_chi);
     fresnel_at::<false>(&facet, index.u0, index.n_kappa)
