@@ -354,6 +354,7 @@ paths:
                   converged: true
                   lobe_width_deg: 3.437746770784939
                   skip_rule: an integral is replaced by the central ray when the source's angular spread is below a quarter of the lobe width 2·m_min and the BRDF at the source's edges agrees with the central ray to half the tolerance at every wavelength
+                  evaluation: per_geometry
                   compute_ms: 0.26245
         '400':
           $ref: '#/components/responses/InvalidJson'
@@ -584,6 +585,7 @@ paths:
                   max_estimated_rel_error: 0.0
                   converged: true
                   lobe_width_deg: 11.459155902616466
+                  evaluation: batch
                   compute_ms: 0.554327
                   skipped_wavelengths_nm: [770.0, 780.0]
                   skipped_wavelengths_reason: their illuminant × observer weights change X, Y and Z by less than a tenth of the tolerance, relative to the white
@@ -734,6 +736,7 @@ paths:
                   max_estimated_rel_error: 0.0
                   converged: true
                   lobe_width_deg: 34.37746770784939
+                  evaluation: per_geometry
                   compute_ms: 0.236988
                   skipped_wavelengths_nm: [770.0, 780.0]
                   skipped_wavelengths_reason: their illuminant × observer weights change X, Y and Z by less than a tenth of the tolerance, relative to the white
@@ -1753,6 +1756,7 @@ components:
         - max_estimated_rel_error
         - converged
         - lobe_width_deg
+        - evaluation
         - compute_ms
       properties:
         model:
@@ -1815,6 +1819,10 @@ components:
         skip_rule:
           type: string
           description: The rule that decides when an integral is skipped, in words. Present for extended and point sources, absent for collimated light.
+        evaluation:
+          type: string
+          enum: [batch, per_geometry]
+          description: How the geometries were evaluated. `batch` — collimated light at 4 or fewer wavelengths with no dispersive varnish, blocks of 512 geometries vectorised together; `per_geometry` — each geometry's spectrum (or integral) on its own, vectorised over wavelengths.
         compute_ms:
           type: number
           minimum: 0

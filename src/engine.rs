@@ -69,6 +69,10 @@ pub struct Plan {
     /// The rule that decides skipping, in words.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub skip_rule: Option<&'static str>,
+    /// How the geometries were evaluated: `batch` (blocks of geometries
+    /// vectorised together, for collimated light at few wavelengths) or
+    /// `per_geometry` (each geometry's spectrum vectorised over wavelengths).
+    pub evaluation: &'static str,
     /// Time spent computing, ms.
     pub compute_ms: f64,
 }
@@ -122,6 +126,7 @@ impl BrdfJob {
             converged: true,
             lobe_width_deg: lobe_width_deg(&self.surface.roughness),
             skip_rule: (!matches!(self.light, Light::Collimated)).then_some(SKIP_RULE),
+            evaluation: "per_geometry",
             ..Plan::default()
         }
     }
@@ -167,6 +172,7 @@ impl BrdfJob {
         }
         plan.collimated_geometries = self.geometries.len();
         plan.quadrature_points = self.geometries.len();
+        plan.evaluation = "batch";
         Some(Ok(()))
     }
 

@@ -893,3 +893,35 @@ async fn npy_answer_holds_the_same_values_as_json() {
         .unwrap();
     assert_eq!(r.status().as_u16(), 422);
 }
+
+#[tokio::test]
+async fn the_plan_says_which_evaluation_path_ran() {
+    let s = start().await;
+    let body = |wavelengths: Value| {
+        json!({"material": {"metal": "fe"}, "roughness": {"m": 0.1},
+               "geometry": {"incidence_deg": 30, "observation_deg": {"start": 0, "stop": 80, "step": 1}},
+               "wavelengths_nm": wavelengths})
+    };
+    let (_, few) = s.post("/v1/brdf", &body(json!([450, 550, 650]))).await;
+    assert_eq!(few["plan"]["evaluation"], "batch");
+    let (_, many) = s
+        .post(
+            "/v1/brdf",
+            &body(json!({"start": 400, "stop": 700, "step": 10})),
+        )
+        .await;
+    assert_eq!(many["plan"]["evaluation"], "per_geometry");
+    // Both paths give the same values (to rounding) at shared wavelengths.
+    for (a, b) in few["results"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(many["results"].as_array().unwrap())
+    {
+        let (x, y) = (
+            a["brdf"][1].as_f64().unwrap(),
+            b["brdf"][15].as_f64().unwrap(),
+        );
+        assert!((x - y).abs() <= 1e-11 * y.abs() + 1e-300, "{x} vs {y}");
+    }
+}
