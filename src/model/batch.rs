@@ -127,10 +127,15 @@ impl LobeParams {
     "aarch64+neon"
 ))]
 fn lobes_dispatch(p: &LobeParams, pairs: &[Pair], scale: &mut [f64], cos_chi: &mut [f64]) {
-    for ((pair, s), c) in pairs.iter().zip(scale.iter_mut()).zip(cos_chi.iter_mut()) {
-        let (value, chi) = lobe_at(p, pair);
-        *s = value;
-        *c = chi;
+    match (p.n_v > 1.0, p.physical, p.isotropic) {
+        (true, true, true) => lobes_loop::<true, true, true>(p, pairs, scale, cos_chi),
+        (true, true, false) => lobes_loop::<true, true, false>(p, pairs, scale, cos_chi),
+        (true, false, true) => lobes_loop::<true, false, true>(p, pairs, scale, cos_chi),
+        (true, false, false) => lobes_loop::<true, false, false>(p, pairs, scale, cos_chi),
+        (false, true, true) => lobes_loop::<false, true, true>(p, pairs, scale, cos_chi),
+        (false, true, false) => lobes_loop::<false, true, false>(p, pairs, scale, cos_chi),
+        (false, false, true) => lobes_loop::<false, false, true>(p, pairs, scale, cos_chi),
+        (false, false, false) => lobes_loop::<false, false, false>(p, pairs, scale, cos_chi),
     }
 }
 
@@ -147,21 +152,37 @@ fn transmittance(cos: f64, n_v: f64) -> (f64, f64) {
     (over_cos * c, over_cos)
 }
 
+/// One lobe. The choices that are the same for a whole batch (varnish,
+/// model variant, isotropy) are compile-time parameters, so that a batch
+/// does no work for the terms it does not need; the data-dependent ones are
+/// selects.
 #[inline(always)]
-fn lobe_at(p: &LobeParams, pair: &Pair) -> (f64, f64) {
-    let varnished = p.n_v > 1.0;
+fn lobe_at<const VARNISHED: bool, const PHYSICAL: bool, const ISOTROPIC: bool>(
+    p: &LobeParams,
+    pair: &Pair,
+) -> (f64, f64) {
     // Refraction into the varnish (Eq. 20, 21): tangential parts / n_v.
-    let inv_n = select(varnished, 1.0 / p.n_v.max(1.0), 1.0);
-    let refract = |cos: f64| {
-        select(
-            varnished,
-            (((p.n_v - 1.0) * (p.n_v + 1.0) + cos * cos).sqrt() * inv_n).min(1.0),
-            cos,
+    let (cos_l, cos_v, h_x, h_y, h_z) = if VARNISHED {
+        let inv_n = 1.0 / p.n_v;
+        let refract =
+            |cos: f64| (((p.n_v - 1.0) * (p.n_v + 1.0) + cos * cos).sqrt() * inv_n).min(1.0);
+        let (cos_l, cos_v) = (refract(pair.cos_light), refract(pair.cos_view));
+        (
+            cos_l,
+            cos_v,
+            pair.h[0] * inv_n,
+            pair.h[1] * inv_n,
+            cos_l + cos_v,
+        )
+    } else {
+        (
+            pair.cos_light,
+            pair.cos_view,
+            pair.h[0],
+            pair.h[1],
+            pair.h[2],
         )
     };
-    let (cos_l, cos_v) = (refract(pair.cos_light), refract(pair.cos_view));
-    let (h_x, h_y) = (pair.h[0] * inv_n, pair.h[1] * inv_n);
-    let h_z = select(varnished, cos_l + cos_v, pair.h[2]);
     let tangential2 = h_x * h_x + h_y * h_y;
     let norm2 = tangential2 + h_z * h_z;
     let valid = norm2 > 0.0 && h_z > 0.0;
@@ -171,51 +192,73 @@ fn lobe_at(p: &LobeParams, pair: &Pair) -> (f64, f64) {
     let tan2 = tangential2 * inv_h_z2;
     let cos_psi_prime = (0.5 * norm2.sqrt()).min(1.0);
     // Beckmann exponent and, for the paper's D, 1/m(β)² (Eq. 19).
-    let h_par = (h_x * p.cos_sigma + h_y * p.sin_sigma) * p.inv_m_par;
-    let h_perp = (-h_x * p.sin_sigma + h_y * p.cos_sigma) * p.inv_m_perp;
     let inv_m2_iso = p.inv_m_par * p.inv_m_par;
-    let exponent = select(
-        p.isotropic,
-        tan2 * inv_m2_iso,
-        (h_par * h_par + h_perp * h_perp) * inv_h_z2,
-    );
-    let has_tilt = tangential2 > 0.0;
-    let at_normal = p.cos_sigma * p.cos_sigma * inv_m2_iso
-        + p.sin_sigma * p.sin_sigma * p.inv_m_perp * p.inv_m_perp;
-    let inv_m2_beta = select(
-        p.isotropic,
-        inv_m2_iso,
-        select(
-            has_tilt,
-            (h_par * h_par + h_perp * h_perp) / select(has_tilt, tangential2, 1.0),
-            at_normal,
-        ),
-    );
+    let (exponent, inv_m2_beta) = if ISOTROPIC {
+        (tan2 * inv_m2_iso, inv_m2_iso)
+    } else {
+        let h_par = (h_x * p.cos_sigma + h_y * p.sin_sigma) * p.inv_m_par;
+        let h_perp = (-h_x * p.sin_sigma + h_y * p.cos_sigma) * p.inv_m_perp;
+        let weighted = h_par * h_par + h_perp * h_perp;
+        let inv_m2_beta = if PHYSICAL {
+            0.0 // unused by the normalised D
+        } else {
+            let has_tilt = tangential2 > 0.0;
+            let at_normal = p.cos_sigma * p.cos_sigma * inv_m2_iso
+                + p.sin_sigma * p.sin_sigma * p.inv_m_perp * p.inv_m_perp;
+            select(
+                has_tilt,
+                weighted / select(has_tilt, tangential2, 1.0),
+                at_normal,
+            )
+        };
+        (weighted * inv_h_z2, inv_m2_beta)
+    };
     let sec2 = 1.0 + tan2;
-    let d = exp_neg(exponent) * sec2 * sec2 * select(p.physical, p.d_norm, inv_m2_beta);
+    let d = exp_neg(exponent) * sec2 * sec2 * if PHYSICAL { p.d_norm } else { inv_m2_beta };
     // G (Eq. 18) and G/(cos ψ cos θ), both finite at 90°.
     let k = 4.0 * h_z * inv_norm2;
     let g = 1.0f64.min(k * cos_v).min(k * cos_l);
-    let product = cos_l * cos_v;
-    let (inv_l, inv_v) = (1.0 / cos_l, 1.0 / cos_v);
-    let limit = (inv_l * inv_v).min(k * inv_l).min(k * inv_v);
-    let g_ratio = select(
-        product > 0.0,
-        g / select(product > 0.0, product, 1.0),
-        limit,
-    );
-    // Varnish transmittances (Stokes: the exit factor is T(θ) in air).
-    let (t_l, t_l_over) = transmittance(pair.cos_light, select(varnished, p.n_v, 2.0));
-    let (t_v, t_v_over) = transmittance(pair.cos_view, select(varnished, p.n_v, 2.0));
-    let geometric = match (p.physical, varnished) {
-        // Physical: T_s T_i D G/(4 cos ψ_v cos θ_v n_v²) (bare: T = 1).
-        (true, _) => select(varnished, t_l * t_v, 1.0) * g_ratio,
-        // Paper: (T_s/cos ψ)(T_i/cos θ) D G_v/(4π); bare: D G/(cos ψ cos θ)/(4π).
-        (false, _) => select(varnished, t_l_over * t_v_over * g, g_ratio),
+    let g_ratio = || {
+        let product = cos_l * cos_v;
+        let (inv_l, inv_v) = (1.0 / cos_l, 1.0 / cos_v);
+        let limit = (inv_l * inv_v).min(k * inv_l).min(k * inv_v);
+        select(
+            product > 0.0,
+            g / select(product > 0.0, product, 1.0),
+            limit,
+        )
+    };
+    let geometric = match (PHYSICAL, VARNISHED) {
+        // Physical: T_s T_i D G/(4 cos ψ_v cos θ_v n_v²), the exit factor
+        // T(θ) in air by the Stokes relation; bare: D G/(4 cos ψ cos θ).
+        (true, true) => {
+            transmittance(pair.cos_light, p.n_v).0
+                * transmittance(pair.cos_view, p.n_v).0
+                * g_ratio()
+        }
+        (true, false) | (false, false) => g_ratio(),
+        // Paper: (T_s/cos ψ)(T_i/cos θ) D G_v/(4π), the air cosines.
+        (false, true) => {
+            transmittance(pair.cos_light, p.n_v).1 * transmittance(pair.cos_view, p.n_v).1 * g
+        }
     };
     let value = p.prefactor * d * geometric;
     let value = select(valid && exponent <= MAX_EXPONENT, value, 0.0);
     (value, cos_psi_prime)
+}
+
+#[inline(always)]
+fn lobes_loop<const VARNISHED: bool, const PHYSICAL: bool, const ISOTROPIC: bool>(
+    p: &LobeParams,
+    pairs: &[Pair],
+    scale: &mut [f64],
+    cos_chi: &mut [f64],
+) {
+    for ((pair, s), c) in pairs.iter().zip(scale.iter_mut()).zip(cos_chi.iter_mut()) {
+        let (value, chi) = lobe_at::<VARNISHED, PHYSICAL, ISOTROPIC>(p, pair);
+        *s = value;
+        *c = chi;
+    }
 }
 
 /// `out[i] += BRDF(pairs[i], λ)` for one wavelength whose relative index the
