@@ -182,6 +182,14 @@ impl BrdfJob {
         let started = std::time::Instant::now();
         let nl = self.terms.len();
         let mut values = vec![0.0; self.geometries.len() * nl];
+        if nl == 0 || self.geometries.is_empty() {
+            // Nothing to evaluate (e.g. a colour request whose wavelengths all
+            // carry no weight); chunking by zero would panic.
+            return Ok(BrdfOutput {
+                values,
+                plan: self.plan(),
+            });
+        }
         let mut plan = self.plan();
         if let Some(output) = self.run_batched(cancel, &mut values, &mut plan) {
             return output.map(|()| {

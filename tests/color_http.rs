@@ -460,3 +460,34 @@ async fn default_grid_follows_the_sweep() {
     let (_, e308) = s.post("/v1/color", &e308).await;
     assert_eq!(count(&e308), 41);
 }
+
+#[tokio::test]
+async fn the_scale_of_a_custom_spd_does_not_matter() {
+    // Regression: SPD values near the ends of the f64 range once made every
+    // weight zero (no wavelength left: a panic) or the white zero (NaN Lab).
+    let s = start().await;
+    let mut labs = Vec::new();
+    for scale in [1.0, 1e308, 1e-320] {
+        let mut req = gold_scene();
+        req["include_spectrum"] = json!(true);
+        req["illuminant"] =
+            json!({"wavelengths_nm": [300, 600, 900], "values": [scale, 0.5 * scale, scale]});
+        let (status, out) = s.post("/v1/color", &req).await;
+        assert_eq!(status, 200, "{out}");
+        labs.push(triple(&out["results"][0]["lab"]));
+    }
+    for lab in &labs[1..] {
+        for k in 0..3 {
+            assert!(
+                (lab[k] - labs[0][k]).abs() < 1e-9,
+                "{lab:?} vs {:?}",
+                labs[0]
+            );
+        }
+    }
+    let mut dark = gold_scene();
+    dark["illuminant"] = json!({"wavelengths_nm": [300, 900], "values": [0, 0]});
+    let (status, out) = s.post("/v1/color", &dark).await;
+    assert_eq!(status, 422, "{out}");
+    assert_eq!(out["error"]["field"], "illuminant.values");
+}

@@ -147,9 +147,15 @@ fn parse_illuminant(v: Option<&Value>) -> Result<Illuminant, ApiError> {
             if let Some(i) = s.iter().position(|&x| x < 0.0) {
                 return Err(ApiError::invalid(format!("illuminant.values[{i}]"), "illuminant values must be ≥ 0"));
             }
+            // Colour does not depend on the SPD's scale: divide by its peak
+            // so that no sum can overflow or underflow.
+            let peak = s.iter().cloned().fold(0.0, f64::max);
+            if peak <= 0.0 {
+                return Err(ApiError::invalid("illuminant.values", "the illuminant has no power: at least one value must be > 0"));
+            }
             Ok(Illuminant::Custom {
                 wavelengths_nm: w,
-                values: s,
+                values: s.iter().map(|v| v / peak).collect(),
             })
         }
         Some(other) => Err(ApiError::invalid(

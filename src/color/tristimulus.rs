@@ -204,10 +204,10 @@ fn normalised(
     mut weights: Vec<[f64; 3]>,
 ) -> Result<TristimulusWeights, WeightsError> {
     let sum_y: f64 = weights.iter().map(|w| w[1]).sum();
-    if sum_y.is_nan() || sum_y <= 0.0 {
+    let k = 100.0 / sum_y;
+    if !(sum_y.is_finite() && sum_y > 0.0 && k.is_finite()) {
         return Err(WeightsError::Dark);
     }
-    let k = 100.0 / sum_y;
     weights.iter_mut().for_each(|w| *w = w.map(|v| v * k));
     let white = [0, 1, 2].map(|c| weights.iter().map(|w| w[c]).sum());
     Ok(TristimulusWeights {
