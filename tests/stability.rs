@@ -231,7 +231,18 @@ fn geometries() -> Vec<(f64, f64, f64)> {
     let mut out = Vec::new();
     for &psi in &angles {
         for &theta in &angles {
-            for phi in [0.0, 1e-6, 37.0, 90.0, 180.0 - 1e-6, 180.0, -135.0] {
+            for phi in [
+                0.0,
+                1e-6,
+                -1e-6,
+                -8e-4,
+                37.0,
+                90.0,
+                180.0 - 1e-6,
+                -180.0 + 1e-6,
+                180.0,
+                -135.0,
+            ] {
                 out.push((psi, theta, phi));
             }
         }

@@ -71,20 +71,39 @@ pub fn sin_cos_polar_deg(theta_deg: f64) -> (f64, f64) {
     (sin, cos)
 }
 
-/// sin and cos of an azimuth in degrees, exact at multiples of 90°.
-pub fn sin_cos_azimuth_deg(phi_deg: f64) -> (f64, f64) {
-    let r = phi_deg.rem_euclid(360.0);
-    if r == 0.0 {
-        (0.0, 1.0)
-    } else if r == 90.0 {
-        (1.0, 0.0)
-    } else if r == 180.0 {
-        (0.0, -1.0)
-    } else if r == 270.0 {
-        (-1.0, 0.0)
+/// An azimuth reduced to (−180°, 180°] without rounding: `%` is exact, and
+/// so is adding or subtracting 360° to the remainder when it is needed.
+pub fn reduce_azimuth_deg(phi_deg: f64) -> f64 {
+    let r = phi_deg % 360.0;
+    if r > 180.0 {
+        r - 360.0
+    } else if r <= -180.0 {
+        r + 360.0
     } else {
-        r.to_radians().sin_cos()
+        r
     }
+}
+
+/// sin and cos of an azimuth in degrees, exact at multiples of 90° and with
+/// full relative precision near every one of them: the angle is reduced in
+/// degrees (exactly) to within 45° of a multiple of 90° before converting to
+/// radians, so that a small offset from an axis stays small.
+pub fn sin_cos_azimuth_deg(phi_deg: f64) -> (f64, f64) {
+    let r = reduce_azimuth_deg(phi_deg);
+    let a = r.abs();
+    let sign = if r < 0.0 { -1.0 } else { 1.0 };
+    let (s, c) = if a <= 45.0 {
+        a.to_radians().sin_cos()
+    } else if a <= 135.0 {
+        // sin a = cos(90° − a), cos a = sin(90° − a); 90° − a is exact here.
+        let (s, c) = (90.0 - a).to_radians().sin_cos();
+        (c, s)
+    } else {
+        // sin a = sin(180° − a), cos a = −cos(180° − a).
+        let (s, c) = (180.0 - a).to_radians().sin_cos();
+        (s, -c)
+    };
+    (sign * s, c)
 }
 
 /// A pair of directions, light L and view E, reduced to what the microfacet
@@ -109,7 +128,8 @@ impl Pair {
         let cos_psi = sin_cos_polar_deg(psi_deg).1;
         let (sin_theta, cos_theta) = sin_cos_polar_deg(theta_deg);
         let (sin_phi, _) = sin_cos_azimuth_deg(phi_deg);
-        let half_phi = (phi_deg.rem_euclid(360.0) / 2.0).to_radians().sin();
+        // sin²(φ/2) with φ in (−180°, 180°]: |φ/2| ≤ 90°, precise near 0.
+        let half_phi = (reduce_azimuth_deg(phi_deg) / 2.0).to_radians().sin();
         // cos((θ + ψ)/2) = sin(((90° − θ) + (90° − ψ))/2): both differences are
         // exact near grazing, where θ + ψ → 180° would lose the small remainder.
         let cos_half_sum = (((90.0 - theta_deg) + (90.0 - psi_deg)) / 2.0)
@@ -274,6 +294,31 @@ mod tests {
             let expected = psi.to_radians().cos();
             assert!((hv.cos_psi_prime - expected).abs() < 1e-15 * expected.max(1e-300) + 1e-16);
         }
+    }
+
+    #[test]
+    fn azimuths_keep_relative_precision_near_every_axis() {
+        for &(phi, s, c) in &[
+            (0.0, 0.0, 1.0),
+            (90.0, 1.0, 0.0),
+            (180.0, 0.0, -1.0),
+            (-90.0, -1.0, 0.0),
+            (270.0, -1.0, 0.0),
+            (-180.0, 0.0, -1.0),
+        ] {
+            assert_eq!(sin_cos_azimuth_deg(phi), (s, c), "{phi}");
+        }
+        // A small negative azimuth is not turned into 360° − δ.
+        let delta: f64 = 8e-4;
+        let (s, _) = sin_cos_azimuth_deg(-delta);
+        assert_eq!(s, -delta.to_radians().sin());
+        // 180° − δ: the offset from the axis, 180° − (180° − δ), is exact.
+        let phi = 180.0 - delta;
+        let (s, c) = sin_cos_azimuth_deg(phi);
+        assert_eq!(s, (180.0 - phi).to_radians().sin());
+        assert!(c < 0.0);
+        assert_eq!(reduce_azimuth_deg(-725.0), -5.0);
+        assert_eq!(reduce_azimuth_deg(540.0), 180.0);
     }
 
     #[test]
