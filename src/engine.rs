@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::model::fresnel::accumulate_fresnel_batch;
-use crate::model::light::{evaluate, lobe_width_deg};
+use crate::model::light::{evaluate_until, lobe_width_deg};
 use crate::model::{batch, Pair};
 use crate::model::{Geometry, Light, LightReport, QuadratureLimits, SpectralTerms, Surface};
 
@@ -204,13 +204,14 @@ impl BrdfJob {
                 if cancel.load(Ordering::Relaxed) {
                     return None;
                 }
-                Some(evaluate(
+                Some(evaluate_until(
                     &self.light,
                     geometry,
                     &self.surface,
                     &self.terms,
                     self.tolerance,
                     &self.limits,
+                    cancel,
                     row,
                 ))
             })

@@ -200,14 +200,21 @@ async fn compute<T: Send + 'static>(
     let timeout = Duration::from_secs_f64(limit_s);
     let started = Instant::now();
     // Waiting for a slot is the server's fault (others hold them): 503.
-    let _permit = match tokio::time::timeout(timeout, state.compute_slots.acquire()).await {
-        Ok(Ok(permit)) => permit,
-        Ok(Err(_)) => return Err(ApiError::internal()),
-        Err(_) => return Err(ApiError::overloaded(limit_s)),
-    };
+    let permit =
+        match tokio::time::timeout(timeout, state.compute_slots.clone().acquire_owned()).await {
+            Ok(Ok(permit)) => permit,
+            Ok(Err(_)) => return Err(ApiError::internal()),
+            Err(_) => return Err(ApiError::overloaded(limit_s)),
+        };
     let cancel = Arc::new(AtomicBool::new(false));
     let flag = cancel.clone();
-    let task = tokio::task::spawn_blocking(move || work(&flag));
+    // The slot is held until the work itself ends, also after a timeout has
+    // answered the client: cancelled work stops at the next panel or
+    // geometry, and until then it still counts against the slots.
+    let task = tokio::task::spawn_blocking(move || {
+        let _permit = permit;
+        work(&flag)
+    });
     // Computing past the limit is the request's size: 413, and the work stops.
     match tokio::time::timeout(timeout.saturating_sub(started.elapsed()), task).await {
         Ok(Ok(result)) => result,

@@ -6,8 +6,6 @@
 //! References: the paper, Eq. (13)–(17); K. D. Möller, *Optics* (1988) for the
 //! a/b decomposition; MODEL.md for the cancellation-free rewrites.
 
-use num_complex::Complex64;
-
 /// A relative complex index N = n + iκ (κ ≥ 0) with the wavelength-constant
 /// parts of the Fresnel formula precomputed: built once per wavelength, used
 /// for every geometry.
@@ -37,11 +35,6 @@ impl FresnelIndex {
             u0: ((n - n_v) * (n + n_v) - kappa * kappa) / n_v2,
             n_kappa: n * kappa / n_v2,
         }
-    }
-
-    /// The same index as a complex number, for checks.
-    pub fn from_complex(index: Complex64) -> Self {
-        Self::new(index.re, index.im)
     }
 }
 
@@ -301,6 +294,7 @@ pub fn dielectric_reflectance(cos_chi: f64, n_v: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use num_complex::Complex64;
 
     /// Independent reference: the textbook complex-amplitude Fresnel
     /// equations with the complex Snell law, as pbrt's `FrComplex` writes

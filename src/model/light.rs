@@ -6,7 +6,10 @@
 use super::brdf::{SpectralTerms, Surface};
 use super::distribution::Roughness;
 use super::geometry::{sin_cos_polar_deg, Direction, Pair};
-use super::quadrature::{integrate, QuadratureReport, POINTS_PER_PANEL};
+use std::cell::Cell;
+use std::sync::atomic::AtomicBool;
+
+use super::quadrature::{integrate_until, QuadratureReport, Stop, POINTS_PER_PANEL};
 
 /// One measurement geometry, angles in degrees (MODEL.md §"Frame").
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -160,6 +163,25 @@ pub fn evaluate(
     limits: &QuadratureLimits,
     out: &mut [f64],
 ) -> LightReport {
+    let never = AtomicBool::new(false);
+    evaluate_until(
+        light, geometry, surface, terms, rel_tol, limits, &never, out,
+    )
+}
+
+/// [`evaluate`], with integrals that stop (unconverged) as soon as `cancel`
+/// is set.
+#[allow(clippy::too_many_arguments)]
+pub fn evaluate_until(
+    light: &Light,
+    geometry: &Geometry,
+    surface: &Surface,
+    terms: &SpectralTerms,
+    rel_tol: f64,
+    limits: &QuadratureLimits,
+    cancel: &AtomicBool,
+    out: &mut [f64],
+) -> LightReport {
     out.iter_mut().for_each(|v| *v = 0.0);
     let collimated = |out: &mut [f64]| {
         let pair = Pair::in_plane_deg(
@@ -208,7 +230,13 @@ pub fn evaluate(
             let panels_psi = panels_for(psi2 - psi1, w, limits.max_panels_1d);
             let norm = weighting.integral(psi1, psi2);
             let report = if phi1 == phi2 {
-                integrate(
+                let stop = Stop {
+                    rel_tol,
+                    abs_floor: 0.0,
+                    max_panels: limits.max_panels_1d,
+                    cancel: Some(cancel),
+                };
+                integrate_until(
                     |psi, o: &mut [f64]| {
                         ray(psi, phi1, weighting.weight(psi), o);
                         single_evaluation()
@@ -216,38 +244,20 @@ pub fn evaluate(
                     psi1,
                     psi2,
                     panels_psi,
-                    rel_tol,
-                    limits.max_panels_1d,
+                    &stop,
                     out,
                 )
             } else {
                 let panels_phi =
                     panels_for(sin_psi_c.max(1e-3) * (phi2 - phi1), w, limits.max_panels_2d);
                 let panels_psi = panels_psi.min(limits.max_panels_2d);
-                integrate(
-                    |psi, o: &mut [f64]| {
-                        let weight = weighting.weight(psi);
-                        let mut inner = vec![0.0; o.len()];
-                        let rep = integrate(
-                            |big_phi, oi: &mut [f64]| {
-                                ray(psi, big_phi, weight, oi);
-                                single_evaluation()
-                            },
-                            phi1,
-                            phi2,
-                            panels_phi,
-                            0.25 * rel_tol,
-                            limits.max_panels_2d,
-                            &mut inner,
-                        );
-                        o.iter_mut().zip(&inner).for_each(|(a, b)| *a += b);
-                        rep
-                    },
-                    psi1,
-                    psi2,
-                    panels_psi,
-                    0.5 * rel_tol,
+                integrate_2d(
+                    |psi, big_phi, o: &mut [f64]| ray(psi, big_phi, weighting.weight(psi), o),
+                    (psi1, psi2, panels_psi),
+                    (phi1, phi2, panels_phi),
+                    rel_tol,
                     limits.max_panels_2d,
+                    cancel,
                     out,
                 )
             };
@@ -309,30 +319,16 @@ pub fn evaluate(
             let panels = panels_for(2.0 * r, w_length, limits.max_panels_2d);
             let half_pi = std::f64::consts::FRAC_PI_2;
             let mut acc = vec![0.0; terms.len() + 1];
-            let report = integrate(
-                |u, o: &mut [f64]| {
+            let report = integrate_2d(
+                |u, v, o: &mut [f64]| {
                     let (sin_u, cos_u) = u.sin_cos();
-                    let mut inner = vec![0.0; o.len()];
-                    let rep = integrate(
-                        |v, oi: &mut [f64]| {
-                            at_point(r * sin_u, r * cos_u * v, cos_u * cos_u, oi);
-                            single_evaluation()
-                        },
-                        -1.0,
-                        1.0,
-                        panels,
-                        0.25 * rel_tol,
-                        limits.max_panels_2d,
-                        &mut inner,
-                    );
-                    o.iter_mut().zip(&inner).for_each(|(a, b)| *a += b);
-                    rep
+                    at_point(r * sin_u, r * cos_u * v, cos_u * cos_u, o)
                 },
-                -half_pi,
-                half_pi,
-                panels,
-                0.5 * rel_tol,
+                (-half_pi, half_pi, panels),
+                (-1.0, 1.0, panels),
+                rel_tol,
                 limits.max_panels_2d,
+                cancel,
                 &mut acc,
             );
             let n = terms.len();
@@ -343,6 +339,61 @@ pub fn evaluate(
             LightReport::Integrated(report)
         }
     }
+}
+
+/// ∫∫ f(x, y) over [x0, x1] × [y0, y1] by nested adaptive quadrature,
+/// starting from the given panel counts. The inner integrals need only be
+/// accurate relative to the whole: a quarter of the tolerance relative to the
+/// largest inner value met so far (a floor, so that slices in the tails do not
+/// chase their own relative accuracy); the outer integral takes half of it.
+#[allow(clippy::too_many_arguments)]
+fn integrate_2d(
+    f: impl Fn(f64, f64, &mut [f64]),
+    (x0, x1, x_panels): (f64, f64, usize),
+    (y0, y1, y_panels): (f64, f64, usize),
+    rel_tol: f64,
+    max_panels: usize,
+    cancel: &AtomicBool,
+    out: &mut [f64],
+) -> QuadratureReport {
+    let largest_slice = Cell::new(0.0f64);
+    let outer = Stop {
+        rel_tol: 0.5 * rel_tol,
+        abs_floor: 0.0,
+        max_panels,
+        cancel: Some(cancel),
+    };
+    integrate_until(
+        |x, o: &mut [f64]| {
+            let mut inner = vec![0.0; o.len()];
+            let stop = Stop {
+                rel_tol: 0.25 * rel_tol,
+                abs_floor: 0.25 * rel_tol * largest_slice.get(),
+                max_panels,
+                cancel: Some(cancel),
+            };
+            let rep = integrate_until(
+                |y, oi: &mut [f64]| {
+                    f(x, y, oi);
+                    single_evaluation()
+                },
+                y0,
+                y1,
+                y_panels,
+                &stop,
+                &mut inner,
+            );
+            let slice = inner.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            largest_slice.set(largest_slice.get().max(slice));
+            o.iter_mut().zip(&inner).for_each(|(a, b)| *a += b);
+            rep
+        },
+        x0,
+        x1,
+        x_panels,
+        &outer,
+        out,
+    )
 }
 
 fn single_evaluation() -> QuadratureReport {
@@ -450,21 +501,6 @@ fn try_skip(
         lobe_width_deg: lobe_width,
         evaluations: 1 + probe_count,
     })
-}
-
-/// Upper bound on the integrand evaluations `light` can spend per geometry
-/// under `limits` (used to refuse oversized requests before any work).
-pub fn max_evaluations(light: &Light, limits: &QuadratureLimits) -> usize {
-    match light {
-        Light::Collimated => 1,
-        Light::Extended {
-            azimuth_range_deg: [a, b],
-            ..
-        } if a == b => limits.max_panels_1d * POINTS_PER_PANEL,
-        Light::Extended { .. } | Light::Point { .. } => {
-            (limits.max_panels_2d * POINTS_PER_PANEL).pow(2)
-        }
-    }
 }
 
 /// Typical evaluations per geometry: the initial panels of the first pass,
@@ -641,6 +677,47 @@ mod tests {
         let (b, _) = run(&light, g(44.0, 44.0, -2.0), &s, 1e-6);
         assert!((a - b).abs() < 1e-5 * a, "{a} vs {b}");
         assert!(matches!(ra, LightReport::Integrated(r) if r.converged));
+    }
+
+    #[test]
+    fn two_dimensional_scans_converge_and_report_their_inner_errors() {
+        // Regression: the outer integral once overwrote the inner integrals'
+        // error estimates, and slices in the tails chased their own relative
+        // accuracy until the budget ran out.
+        let s = paper_surface(Model::Physical);
+        let light = Light::Extended {
+            incidence_range_deg: [40.0, 50.0],
+            azimuth_range_deg: [-5.0, 5.0],
+            weighting: Weighting::Uniform,
+            method: ExtendedMethod::Exact,
+        };
+        for theta in (0..=90).step_by(10) {
+            let (v, rep) = run(&light, g(45.0, theta as f64, 0.0), &s, 1e-4);
+            let LightReport::Integrated(r) = rep else {
+                panic!("θ = {theta}: {rep:?}");
+            };
+            assert!(
+                r.converged && r.estimated_rel_error <= 1e-4,
+                "θ = {theta}: {r:?}"
+            );
+            assert!(v.is_finite() && v >= 0.0);
+        }
+        // A cancelled integral stops at once, unconverged.
+        let cancel = AtomicBool::new(true);
+        let mut out = [0.0];
+        let rep = evaluate_until(
+            &light,
+            &g(45.0, 45.0, 0.0),
+            &s,
+            &iron_650(),
+            1e-4,
+            &QuadratureLimits::default(),
+            &cancel,
+            &mut out,
+        );
+        assert!(
+            matches!(rep, LightReport::Integrated(r) if !r.converged && r.evaluations < 20_000)
+        );
     }
 
     #[test]

@@ -10,6 +10,8 @@
 //! Reference: R. Piessens et al., *QUADPACK* (1983), routine QAG; nodes and
 //! weights from there (15-point Kronrod extension of the 7-point Gauss rule).
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 #[allow(clippy::excessive_precision)] // the published digits, rounded by the compiler
 /// Kronrod nodes on [0, 1] (the rule is symmetric); odd indices 1, 3, 5 and
 /// the centre (index 7) are the Gauss nodes.
@@ -58,15 +60,6 @@ pub struct QuadratureReport {
     pub converged: bool,
 }
 
-impl QuadratureReport {
-    /// Combines the reports of an outer integral's nodes.
-    pub fn merge(&mut self, other: &QuadratureReport) {
-        self.evaluations += other.evaluations;
-        self.estimated_rel_error = self.estimated_rel_error.max(other.estimated_rel_error);
-        self.converged &= other.converged;
-    }
-}
-
 struct Panel {
     a: f64,
     b: f64,
@@ -82,7 +75,7 @@ struct Panel {
 /// the work it did (1 for a plain evaluation, the inner report for a nested
 /// integral). The integral is written into `result`.
 pub fn integrate<F>(
-    mut f: F,
+    f: F,
     a: f64,
     b: f64,
     initial_panels: usize,
@@ -93,6 +86,47 @@ pub fn integrate<F>(
 where
     F: FnMut(f64, &mut [f64]) -> QuadratureReport,
 {
+    let stop = Stop {
+        rel_tol,
+        abs_floor: 0.0,
+        max_panels,
+        cancel: None,
+    };
+    integrate_until(f, a, b, initial_panels, &stop, result)
+}
+
+/// When an adaptive integral stops.
+#[derive(Debug, Clone, Copy)]
+pub struct Stop<'a> {
+    /// Every component's error estimate below `rel_tol` times its value…
+    pub rel_tol: f64,
+    /// …or below this absolute floor (for the slices of a nested integral,
+    /// whose accuracy matters relative to the whole, not to themselves).
+    pub abs_floor: f64,
+    /// At most this many panels.
+    pub max_panels: usize,
+    /// Stop at once (unconverged) when this is set: a cancelled request.
+    pub cancel: Option<&'a AtomicBool>,
+}
+
+/// [`integrate`] with the full stopping rule of `stop`.
+pub fn integrate_until<F>(
+    mut f: F,
+    a: f64,
+    b: f64,
+    initial_panels: usize,
+    stop: &Stop,
+    result: &mut [f64],
+) -> QuadratureReport
+where
+    F: FnMut(f64, &mut [f64]) -> QuadratureReport,
+{
+    let Stop {
+        rel_tol,
+        abs_floor,
+        max_panels,
+        cancel,
+    } = *stop;
     let dim = result.len();
     let mut report = QuadratureReport {
         converged: true,
@@ -121,23 +155,28 @@ where
                 total_err[c] += p.error[c];
             }
         }
+        // Relative to the value, or to the floor expressed as a value.
+        let floor_value = abs_floor / rel_tol;
         let mut worst_rel = 0.0f64;
         for c in 0..dim {
             let rel = if total_err[c] == 0.0 {
                 0.0
             } else {
-                total_err[c] / total[c].abs()
+                total_err[c] / total[c].abs().max(floor_value)
             };
             worst_rel = worst_rel.max(rel);
         }
-        if worst_rel <= rel_tol || panels.len() >= max_panels {
+        let cancelled = cancel.is_some_and(|c| c.load(Ordering::Relaxed));
+        if worst_rel <= rel_tol || panels.len() >= max_panels || cancelled {
             result.copy_from_slice(&total);
-            report.estimated_rel_error = if worst_rel.is_finite() {
+            // Keep the worst of the nested integrals' estimates too.
+            let own = if worst_rel.is_finite() {
                 worst_rel
             } else {
                 1.0
             };
-            report.converged &= worst_rel <= rel_tol;
+            report.estimated_rel_error = report.estimated_rel_error.max(own);
+            report.converged &= worst_rel <= rel_tol && !cancelled;
             return report;
         }
         // Bisect the panel that contributes most relative error.
