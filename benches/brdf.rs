@@ -189,6 +189,73 @@ fn light_bench(c: &mut Criterion) {
     g.finish();
 }
 
+/// What the planner's skips save: a source narrow enough to be replaced by
+/// its central ray, against the same source integrated (a tolerance too
+/// tight for the skip rule's probes); colour wavelengths with negligible
+/// weight skipped, against all evaluated (as `include_spectrum` does).
+fn skips_bench(c: &mut Criterion) {
+    let surface = Surface {
+        roughness: Roughness::isotropic(0.3),
+        ..paper_surface()
+    };
+    let terms = SpectralTerms::new(&constant_index(2.29, 3.37, 1), surface.varnish.as_ref());
+    let limits = QuadratureLimits::default();
+    let light = Light::Extended {
+        incidence_range_deg: [44.9999, 45.0001],
+        azimuth_range_deg: [0.0, 0.0],
+        weighting: Weighting::Uniform,
+        method: ExtendedMethod::Exact,
+    };
+    let geo = Geometry {
+        incidence_deg: 45.0,
+        observation_deg: 40.0,
+        azimuth_deg: 0.0,
+    };
+    let mut g = c.benchmark_group("skips");
+    let mut out = [0.0];
+    g.bench_function("narrow_source_skipped", |b| {
+        b.iter(|| evaluate(&light, &geo, &surface, &terms, 1e-4, &limits, &mut out))
+    });
+    g.bench_function("narrow_source_integrated", |b| {
+        b.iter(|| evaluate(&light, &geo, &surface, &terms, 1e-10, &limits, &mut out))
+    });
+    let db = Database::embedded();
+    let body = |spectrum: bool| {
+        serde_json::json!({
+            "material": {"metal": "al"}, "roughness": {"m": 0.1},
+            "geometry": {"incidence_deg": 45, "observation_deg": {"start": 0, "stop": 90, "step": 1}},
+            "include_spectrum": spectrum
+        })
+        .to_string()
+    };
+    let (skipping, all) = (body(false), body(true));
+    g.bench_function("color_91_geometries_negligible_wavelengths_skipped", |b| {
+        b.iter(|| {
+            glint::api::color::color_response(
+                skipping.as_bytes(),
+                &db,
+                &Limits::default(),
+                glint::api::color::Format::Json,
+                &AtomicBool::new(false),
+            )
+            .unwrap()
+        })
+    });
+    g.bench_function("color_91_geometries_all_wavelengths", |b| {
+        b.iter(|| {
+            glint::api::color::color_response(
+                all.as_bytes(),
+                &db,
+                &Limits::default(),
+                glint::api::color::Format::Json,
+                &AtomicBool::new(false),
+            )
+            .unwrap()
+        })
+    });
+    g.finish();
+}
+
 /// A 181-angle × 41-wavelength /v1/brdf scan end to end: body parsing,
 /// validation, table interpolation, the engine and JSON, through the router.
 fn http_scan_bench(c: &mut Criterion) {
@@ -240,6 +307,7 @@ criterion_group!(
     microfacet_bench,
     brdf_bench,
     light_bench,
+    skips_bench,
     http_scan_bench
 );
 criterion_main!(benches);

@@ -721,6 +721,38 @@ mod tests {
     }
 
     #[test]
+    fn a_skipped_integral_is_within_the_tolerance_of_the_integral() {
+        // The skip rule replaces a narrow source by its central ray; forcing
+        // the integral (a tolerance the probes cannot meet) must agree with
+        // it to the tolerance the skip was granted at.
+        let s = Surface {
+            roughness: Roughness::isotropic(0.3),
+            ..paper_surface(Model::Physical)
+        };
+        let light = Light::Extended {
+            incidence_range_deg: [44.9999, 45.0001],
+            azimuth_range_deg: [0.0, 0.0],
+            weighting: Weighting::Uniform,
+            method: ExtendedMethod::Exact,
+        };
+        let mut skips = 0;
+        for theta in [0.0, 20.0, 40.0, 45.0, 60.0, 85.0] {
+            let (value, rep) = run(&light, g(45.0, theta, 0.0), &s, 1e-4);
+            if !matches!(rep, LightReport::Skipped { .. }) {
+                continue; // the probes disagreed: integrated, nothing to check
+            }
+            skips += 1;
+            let (integrated, rep) = run(&light, g(45.0, theta, 0.0), &s, 1e-12);
+            assert!(matches!(rep, LightReport::Integrated(_)));
+            assert!(
+                (value - integrated).abs() <= 1e-4 * integrated,
+                "θ = {theta}: {value} vs {integrated}"
+            );
+        }
+        assert!(skips >= 4, "only {skips} of 6 geometries skipped");
+    }
+
+    #[test]
     fn point_source_tends_to_collimated_for_a_small_sample() {
         let s = Surface {
             roughness: Roughness::isotropic(0.2),
