@@ -338,7 +338,7 @@ fn viewing_json(v: &Viewing, with_wavelengths: bool) -> Value {
     let mut out = serde_json::json!({
         "illuminant": v.illuminant.name(),
         "observer": v.observer.as_str(),
-        "method": match v.method { Method::Integrate => "integrate", Method::AstmE308 => "astm-e308" },
+        "method": method_name(v.method),
         "white_xyz": v.weights.white,
         "wavelength_grid": {"start_nm": w[0], "stop_nm": w[w.len() - 1], "count": w.len()},
     });
@@ -348,11 +348,49 @@ fn viewing_json(v: &Viewing, with_wavelengths: bool) -> Value {
     out
 }
 
+/// Why wavelengths were skipped, for the plan.
+const SKIPPED_REASON: &str = "their illuminant × observer weights change X, Y and Z by less than a tenth of the tolerance, relative to the white";
+
+/// The /v1/color JSON body, serialised straight from the results.
+#[derive(Serialize)]
+struct ColorBody<'a> {
+    illuminant: &'static str,
+    observer: &'static str,
+    method: &'static str,
+    white_xyz: [f64; 3],
+    wavelength_grid: WavelengthGrid,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    wavelengths_nm: Option<&'a [f64]>,
+    results: &'a [ColorResult],
+    plan: ColorPlan<'a>,
+}
+
+#[derive(Serialize)]
+struct WavelengthGrid {
+    start_nm: f64,
+    stop_nm: f64,
+    count: usize,
+}
+
+#[derive(Serialize)]
+struct ColorPlan<'a> {
+    #[serde(flatten)]
+    plan: &'a Plan,
+    skipped_wavelengths_nm: &'a [f64],
+    skipped_wavelengths_reason: &'static str,
+}
+
+fn method_name(method: Method) -> &'static str {
+    match method {
+        Method::Integrate => "integrate",
+        Method::AstmE308 => "astm-e308",
+    }
+}
+
 fn plan_json(plan: &Plan, skipped: &[f64]) -> Value {
     let mut p = serde_json::to_value(plan).unwrap_or(Value::Null);
     p["skipped_wavelengths_nm"] = serde_json::json!(skipped);
-    p["skipped_wavelengths_reason"] =
-        "their illuminant × observer weights change X, Y and Z by less than a tenth of the tolerance, relative to the white".into();
+    p["skipped_wavelengths_reason"] = SKIPPED_REASON.into();
     p
 }
 
@@ -644,11 +682,27 @@ impl PreparedColor {
         )?;
         match format {
             Format::Json => {
-                let mut v = viewing_json(&viewing, include_spectrum);
-                v["results"] = serde_json::to_value(&results).unwrap_or(Value::Null);
-                v["plan"] = plan_json(&plan, &skipped);
+                let w = &viewing.weights.wavelengths_nm;
+                let body = ColorBody {
+                    illuminant: viewing.illuminant.name(),
+                    observer: viewing.observer.as_str(),
+                    method: method_name(viewing.method),
+                    white_xyz: viewing.weights.white,
+                    wavelength_grid: WavelengthGrid {
+                        start_nm: w[0],
+                        stop_nm: w[w.len() - 1],
+                        count: w.len(),
+                    },
+                    wavelengths_nm: include_spectrum.then_some(w.as_slice()),
+                    results: &results,
+                    plan: ColorPlan {
+                        plan: &plan,
+                        skipped_wavelengths_nm: &skipped,
+                        skipped_wavelengths_reason: SKIPPED_REASON,
+                    },
+                };
                 Ok((
-                    serde_json::to_vec(&v).map_err(|_| ApiError::internal())?,
+                    serde_json::to_vec(&body).map_err(|_| ApiError::internal())?,
                     format,
                 ))
             }
