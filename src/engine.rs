@@ -116,12 +116,7 @@ impl BrdfJob {
             } else {
                 "anisotropic"
             },
-            varnish: match &self.surface.varnish {
-                None => "none",
-                Some(_) if self.terms.varnish_is_dispersive() => "dispersive",
-                Some(v) if v.constant_index() == Some(1.0) => "none",
-                Some(_) => "constant",
-            },
+            varnish: self.terms.varnish_kind(),
             tolerance: self.tolerance,
             converged: true,
             lobe_width_deg: lobe_width_deg(&self.surface.roughness),

@@ -331,29 +331,13 @@ fn colors(
     Ok((results, output.plan, skipped))
 }
 
-/// The viewing part of a colour response. The grid is summarised by its
-/// ends and count; the full list only comes with the spectrum it labels.
-fn viewing_json(v: &Viewing, with_wavelengths: bool) -> Value {
-    let w = &v.weights.wavelengths_nm;
-    let mut out = serde_json::json!({
-        "illuminant": v.illuminant.name(),
-        "observer": v.observer.as_str(),
-        "method": method_name(v.method),
-        "white_xyz": v.weights.white,
-        "wavelength_grid": {"start_nm": w[0], "stop_nm": w[w.len() - 1], "count": w.len()},
-    });
-    if with_wavelengths {
-        out["wavelengths_nm"] = serde_json::json!(w);
-    }
-    out
-}
-
 /// Why wavelengths were skipped, for the plan.
 const SKIPPED_REASON: &str = "their illuminant × observer weights change X, Y and Z by less than a tenth of the tolerance, relative to the white";
 
-/// The /v1/color JSON body, serialised straight from the results.
+/// The viewing part of a colour response. The grid is summarised by its
+/// ends and count; the full list only comes with the spectrum it labels.
 #[derive(Serialize)]
-struct ColorBody<'a> {
+struct ViewingHeader<'a> {
     illuminant: &'static str,
     observer: &'static str,
     method: &'static str,
@@ -361,8 +345,24 @@ struct ColorBody<'a> {
     wavelength_grid: WavelengthGrid,
     #[serde(skip_serializing_if = "Option::is_none")]
     wavelengths_nm: Option<&'a [f64]>,
-    results: &'a [ColorResult],
-    plan: ColorPlan<'a>,
+}
+
+impl<'a> ViewingHeader<'a> {
+    fn new(v: &'a Viewing, with_wavelengths: bool) -> Self {
+        let w = &v.weights.wavelengths_nm;
+        ViewingHeader {
+            illuminant: v.illuminant.name(),
+            observer: v.observer.as_str(),
+            method: method_name(v.method),
+            white_xyz: v.weights.white,
+            wavelength_grid: WavelengthGrid {
+                start_nm: w[0],
+                stop_nm: w[w.len() - 1],
+                count: w.len(),
+            },
+            wavelengths_nm: with_wavelengths.then_some(w.as_slice()),
+        }
+    }
 }
 
 #[derive(Serialize)]
@@ -372,6 +372,7 @@ struct WavelengthGrid {
     count: usize,
 }
 
+/// The engine's plan plus the wavelengths colour skipped.
 #[derive(Serialize)]
 struct ColorPlan<'a> {
     #[serde(flatten)]
@@ -380,18 +381,55 @@ struct ColorPlan<'a> {
     skipped_wavelengths_reason: &'static str,
 }
 
+impl<'a> ColorPlan<'a> {
+    fn new(plan: &'a Plan, skipped: &'a [f64]) -> Self {
+        ColorPlan {
+            plan,
+            skipped_wavelengths_nm: skipped,
+            skipped_wavelengths_reason: SKIPPED_REASON,
+        }
+    }
+}
+
+/// The /v1/color JSON body.
+#[derive(Serialize)]
+struct ColorBody<'a> {
+    #[serde(flatten)]
+    viewing: ViewingHeader<'a>,
+    results: &'a [ColorResult],
+    plan: ColorPlan<'a>,
+}
+
+/// One aspecular angle of the /v1/multiangle JSON body.
+#[derive(Serialize)]
+struct MultiangleRow<'a> {
+    aspecular_deg: f64,
+    observation_deg: f64,
+    azimuth_deg: f64,
+    lab: [f64; 3],
+    lch: [f64; 3],
+    xyz: [f64; 3],
+    srgb_hex: &'a str,
+}
+
+/// The /v1/multiangle JSON body.
+#[derive(Serialize)]
+struct MultiangleBody<'a> {
+    #[serde(flatten)]
+    viewing: ViewingHeader<'a>,
+    incidence_deg: f64,
+    flop_index: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    flop_index_note: Option<&'static str>,
+    results: Vec<MultiangleRow<'a>>,
+    plan: ColorPlan<'a>,
+}
+
 fn method_name(method: Method) -> &'static str {
     match method {
         Method::Integrate => "integrate",
         Method::AstmE308 => "astm-e308",
     }
-}
-
-fn plan_json(plan: &Plan, skipped: &[f64]) -> Value {
-    let mut p = serde_json::to_value(plan).unwrap_or(Value::Null);
-    p["skipped_wavelengths_nm"] = serde_json::json!(skipped);
-    p["skipped_wavelengths_reason"] = SKIPPED_REASON.into();
-    p
 }
 
 /// The colour fields of every CGATS data set, after the sample and geometry.
@@ -682,24 +720,10 @@ impl PreparedColor {
         )?;
         match format {
             Format::Json => {
-                let w = &viewing.weights.wavelengths_nm;
                 let body = ColorBody {
-                    illuminant: viewing.illuminant.name(),
-                    observer: viewing.observer.as_str(),
-                    method: method_name(viewing.method),
-                    white_xyz: viewing.weights.white,
-                    wavelength_grid: WavelengthGrid {
-                        start_nm: w[0],
-                        stop_nm: w[w.len() - 1],
-                        count: w.len(),
-                    },
-                    wavelengths_nm: include_spectrum.then_some(w.as_slice()),
+                    viewing: ViewingHeader::new(&viewing, include_spectrum),
                     results: &results,
-                    plan: ColorPlan {
-                        plan: &plan,
-                        skipped_wavelengths_nm: &skipped,
-                        skipped_wavelengths_reason: SKIPPED_REASON,
-                    },
+                    plan: ColorPlan::new(&plan, &skipped),
                 };
                 Ok((
                     serde_json::to_vec(&body).map_err(|_| ApiError::internal())?,
@@ -762,27 +786,30 @@ impl PreparedColor {
         let fi = flop_index(l_at(15.0), l_at(45.0), l_at(110.0));
         match format {
             Format::Json => {
-                let rows: Vec<Value> = results
-                .iter()
-                .zip(ASPECULAR_DEG)
-                .map(|(r, g)| {
-                    serde_json::json!({
-                        "aspecular_deg": g, "observation_deg": r.observation_deg, "azimuth_deg": r.azimuth_deg,
-                        "lab": r.lab, "lch": r.lch, "xyz": r.xyz, "srgb_hex": r.srgb_hex,
-                    })
-                })
-                .collect();
-                let mut v = viewing_json(&viewing, false);
-                v["incidence_deg"] = INCIDENCE_DEG.into();
-                v["flop_index"] = serde_json::json!(fi);
-                if fi.is_none() {
-                    v["flop_index_note"] =
-                        "undefined: L*15 is below L*110 (no flop) or L*45 is not positive".into();
-                }
-                v["results"] = Value::Array(rows);
-                v["plan"] = plan_json(&plan, &skipped);
+                let body = MultiangleBody {
+                    viewing: ViewingHeader::new(&viewing, false),
+                    incidence_deg: INCIDENCE_DEG,
+                    flop_index: fi,
+                    flop_index_note: fi.is_none().then_some(
+                        "undefined: L*15 is below L*110 (no flop) or L*45 is not positive",
+                    ),
+                    results: results
+                        .iter()
+                        .zip(ASPECULAR_DEG)
+                        .map(|(r, g)| MultiangleRow {
+                            aspecular_deg: g,
+                            observation_deg: r.observation_deg,
+                            azimuth_deg: r.azimuth_deg,
+                            lab: r.lab,
+                            lch: r.lch,
+                            xyz: r.xyz,
+                            srgb_hex: &r.srgb_hex,
+                        })
+                        .collect(),
+                    plan: ColorPlan::new(&plan, &skipped),
+                };
                 Ok((
-                    serde_json::to_vec(&v).map_err(|_| ApiError::internal())?,
+                    serde_json::to_vec(&body).map_err(|_| ApiError::internal())?,
                     format,
                 ))
             }

@@ -95,13 +95,6 @@ impl Material {
     }
 }
 
-/// Numerical precision asked for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Precision {
-    /// The f64 reference path.
-    Exact,
-}
-
 /// The scene shared by every endpoint (API.md §"Scene").
 #[derive(Debug, Clone)]
 pub struct Scene {
@@ -113,8 +106,6 @@ pub struct Scene {
     pub light: Light,
     /// Relative tolerance of integrals.
     pub tolerance: f64,
-    /// Precision.
-    pub precision: Precision,
 }
 
 /// Keys of the scene object.
@@ -155,15 +146,14 @@ pub fn parse_scene(body: &Obj, db: &Database) -> Result<Scene, ApiError> {
                 "the relative tolerance must be between 1e-10 and 0.1 (default 1e-4)",
             )?,
         };
-    let precision = match body.opt_choice("precision", &["exact", "fast"])? {
-        Some("fast") => {
-            return Err(ApiError::invalid(
-                "precision",
-                "precision \"fast\" is not available yet (it arrives with the vectorised path); use \"exact\" (the default, f64)",
-            ))
-        }
-        _ => Precision::Exact,
-    };
+    // Only the f64 reference path exists so far: "exact" (the default) is
+    // accepted, "fast" refused with a message that says so.
+    if body.opt_choice("precision", &["exact", "fast"])? == Some("fast") {
+        return Err(ApiError::invalid(
+            "precision",
+            "precision \"fast\" is not available yet (it arrives with the vectorised path); use \"exact\" (the default, f64)",
+        ));
+    }
     Ok(Scene {
         material,
         surface: Surface {
@@ -173,7 +163,6 @@ pub fn parse_scene(body: &Obj, db: &Database) -> Result<Scene, ApiError> {
         },
         light,
         tolerance,
-        precision,
     })
 }
 

@@ -14,7 +14,7 @@ use std::f64::consts::{LN_2, PI};
 
 use super::brdf::Model;
 use super::distribution::{Roughness, MAX_EXPONENT};
-use super::fresnel::{accumulate_fresnel_batch, FresnelIndex};
+use super::fresnel::{accumulate_fresnel_batch, dielectric_transmittance_over_cos, FresnelIndex};
 use super::geometry::Pair;
 
 #[inline(always)]
@@ -139,19 +139,6 @@ fn lobes_dispatch(p: &LobeParams, pairs: &[Pair], scale: &mut [f64], cos_chi: &m
     }
 }
 
-/// Closed-form transmittance T(χ) and T(χ)/cos χ of the air→varnish interface
-/// (MODEL.md §"Numerics"), n_v > 1.
-#[inline(always)]
-fn transmittance(cos: f64, n_v: f64) -> (f64, f64) {
-    let c = cos.clamp(0.0, 1.0);
-    let n_v2 = n_v * n_v;
-    let a = ((n_v - 1.0) * (n_v + 1.0) + c * c).sqrt();
-    let perp = 4.0 * a / ((a + c) * (a + c));
-    let par = 4.0 * n_v2 * a / ((n_v2 * c + a) * (n_v2 * c + a));
-    let over_cos = 0.5 * (perp + par);
-    (over_cos * c, over_cos)
-}
-
 /// One lobe. The choices that are the same for a whole batch (varnish,
 /// model variant, isotropy) are compile-time parameters, so that a batch
 /// does no work for the terms it does not need; the data-dependent ones are
@@ -232,14 +219,18 @@ fn lobe_at<const VARNISHED: bool, const PHYSICAL: bool, const ISOTROPIC: bool>(
         // Physical: T_s T_i D G/(4 cos ψ_v cos θ_v n_v²), the exit factor
         // T(θ) in air by the Stokes relation; bare: D G/(4 cos ψ cos θ).
         (true, true) => {
-            transmittance(pair.cos_light, p.n_v).0
-                * transmittance(pair.cos_view, p.n_v).0
+            dielectric_transmittance_over_cos(pair.cos_light, p.n_v)
+                * pair.cos_light
+                * dielectric_transmittance_over_cos(pair.cos_view, p.n_v)
+                * pair.cos_view
                 * g_ratio()
         }
         (true, false) | (false, false) => g_ratio(),
         // Paper: (T_s/cos ψ)(T_i/cos θ) D G_v/(4π), the air cosines.
         (false, true) => {
-            transmittance(pair.cos_light, p.n_v).1 * transmittance(pair.cos_view, p.n_v).1 * g
+            dielectric_transmittance_over_cos(pair.cos_light, p.n_v)
+                * dielectric_transmittance_over_cos(pair.cos_view, p.n_v)
+                * g
         }
     };
     let value = p.prefactor * d * geometric;

@@ -198,9 +198,14 @@ impl SpectralTerms {
         self.wavelengths_nm.is_empty()
     }
 
-    /// True when the varnish (if any) is dispersive.
-    pub fn varnish_is_dispersive(&self) -> bool {
-        matches!(self.varnish, VarnishTerms::Dispersive(_))
+    /// How the varnish enters: `none` (bare metal, or n_v = 1), `constant`
+    /// (refraction once per geometry) or `dispersive` (per wavelength).
+    pub fn varnish_kind(&self) -> &'static str {
+        match self.varnish {
+            VarnishTerms::None => "none",
+            VarnishTerms::Constant(_) => "constant",
+            VarnishTerms::Dispersive(_) => "dispersive",
+        }
     }
 
     /// For the batch path: the constant varnish index (`None` for bare metal)

@@ -279,6 +279,7 @@ pub fn dielectric_transmittance(cos_chi: f64, n_v: f64) -> f64 {
 /// Finite at χ = 90° (where it tends to 2(1 + n_v²)/a), which the `paper`
 /// variant needs because it divides the varnish transmittances by the *air*
 /// cosines (Eq. 26). Requires n_v > 1 (for n_v = 1 it is 1/cos χ).
+#[inline]
 pub fn dielectric_transmittance_over_cos(cos_chi: f64, n_v: f64) -> f64 {
     let c = cos_chi.clamp(0.0, 1.0);
     let n_v2 = n_v * n_v;
