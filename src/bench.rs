@@ -12,8 +12,9 @@ use serde_json::{json, Value};
 
 use crate::api::color::{color_response, Format};
 use crate::api::Limits;
+use crate::model::fast::{self, FastScene};
 use crate::model::{
-    batch, Direction, IndexSamples, Model, Pair, Roughness, SpectralTerms, Surface,
+    batch, geometry::PairTable, Direction, IndexSamples, Model, Pair, Roughness, SpectralTerms, Surface,
 };
 use crate::spectral::Database;
 
@@ -108,6 +109,53 @@ fn brdf_samples_per_s(pairs: &[Pair], wavelengths: usize, duration: Duration) ->
     rounds * (pairs.len() * wavelengths) as f64
 }
 
+/// `precision: "fast"` samples per second at one wavelength over `threads`,
+/// and the largest error against exact under the promise's rule
+/// ([`fast::REL_ERROR`]: relative, or relative to the largest value for
+/// values below [`fast::NEGLIGIBLE`] of it).
+fn fast_samples_per_s(pairs: &[Pair], duration: Duration) -> (f64, f64, usize) {
+    let terms = terms(1);
+    let s = surface();
+    let (n_v, indices) = terms.batch_parts().expect("bare metal");
+    let scene = FastScene::new(&s.roughness, s.model, n_v, &indices);
+    // The lanes read structure-of-arrays (as the peer's do).
+    let chunk = 4096;
+    let tables: Vec<PairTable> = pairs.chunks(chunk).map(PairTable::new).collect();
+    let rounds = rate(duration, || {
+        tables.par_iter().for_each(|table| {
+            let mut out = vec![0.0; table.len()];
+            scene.evaluate(table, &mut out);
+            std::hint::black_box(&out);
+        });
+    });
+    let mut fast = vec![0.0; pairs.len()];
+    let recomputed = scene.evaluate(&PairTable::new(pairs), &mut fast);
+    let mut exact = vec![0.0; pairs.len()];
+    batch::accumulate_one_wavelength(pairs, &s.roughness, s.model, n_v, indices[0], &mut exact);
+    (
+        rounds * pairs.len() as f64,
+        promise_error(&fast, &exact),
+        recomputed,
+    )
+}
+
+/// The largest error of `fast` against `exact` in units of the promise's
+/// scale: |f − e|/e, or |f − e|/M for e below NEGLIGIBLE · M.
+pub fn promise_error(fast: &[f64], exact: &[f64]) -> f64 {
+    let largest = exact.iter().copied().fold(0.0, f64::max);
+    fast.iter()
+        .zip(exact)
+        .map(|(&f, &e)| {
+            let scale = if e >= fast::NEGLIGIBLE * largest { e } else { largest };
+            if scale > 0.0 {
+                (f - e).abs() / scale
+            } else {
+                (f - e).abs()
+            }
+        })
+        .fold(0.0, f64::max)
+}
+
 /// One-geometry `/v1/color` requests per second (parse, validate, evaluate,
 /// colour, JSON; no HTTP), at the default grid, across the pool.
 fn colors_per_s(db: &Database, duration: Duration) -> f64 {
@@ -128,12 +176,19 @@ fn colors_per_s(db: &Database, duration: Duration) -> f64 {
     rounds * per_round as f64
 }
 
-/// Measures everything; `seconds` per measurement.
+/// Measures everything; `seconds` per measurement. Runs on a worker of the
+/// pool, so that a round's parallel loop does not first have to wake the
+/// pool from outside (which costs tens of µs a round with one thread).
 pub fn run(seconds: f64) -> Value {
+    rayon::scope(|_| measure(seconds))
+}
+
+fn measure(seconds: f64) -> Value {
     let duration = Duration::from_secs_f64(seconds);
     let pairs = random_pairs(1 << 16, 0x9E37_79B9_7F4A_7C15);
     let one = brdf_samples_per_s(&pairs, 1, duration);
     let spectral = brdf_samples_per_s(&pairs[..1 << 13], 81, duration);
+    let (fast_rate, fast_error, recomputed) = fast_samples_per_s(&pairs, duration);
     let db = Database::embedded();
     let colors = colors_per_s(&db, duration);
     json!({
@@ -141,8 +196,10 @@ pub fn run(seconds: f64) -> Value {
         "results": {
             "brdf_exact_1lambda": {"samples_per_s": one},
             "brdf_fast_1lambda": {
-                "available": false,
-                "note": "precision \"fast\" is not implemented yet; requests asking for it get 422"
+                "samples_per_s": fast_rate,
+                "max_rel_error": fast_error,
+                "error_bound": fast::REL_ERROR,
+                "recomputed_exactly": recomputed as f64 / pairs.len() as f64,
             },
             "brdf_exact_81lambda": {"samples_per_s": spectral, "ns_per_81_wavelength_spectrum": 81e9 / spectral},
             "color_default": {"colors_per_s": colors},
@@ -159,12 +216,18 @@ pub fn table(result: &Value) -> String {
          | measurement | value |\n|---|---|\n\
          | brdf_exact_1lambda | {} samples/s |\n\
          | brdf_exact_81lambda | {} samples/s ({:.0} ns per 81-λ spectrum) |\n\
-         | brdf_fast_1lambda | not available yet |\n\
+         | brdf_fast_1lambda | {} samples/s, max error {} (bound {:e}), {:.2} % recomputed exactly |\n\
          | color_default | {} colours/s |\n",
         result["threads"],
         m(&r["brdf_exact_1lambda"]["samples_per_s"]),
         m(&r["brdf_exact_81lambda"]["samples_per_s"]),
         r["brdf_exact_81lambda"]["ns_per_81_wavelength_spectrum"]
+            .as_f64()
+            .unwrap_or(f64::NAN),
+        m(&r["brdf_fast_1lambda"]["samples_per_s"]),
+        m(&r["brdf_fast_1lambda"]["max_rel_error"]),
+        fast::REL_ERROR,
+        100.0 * r["brdf_fast_1lambda"]["recomputed_exactly"]
             .as_f64()
             .unwrap_or(f64::NAN),
         m(&r["color_default"]["colors_per_s"]),

@@ -199,6 +199,110 @@ impl Pair {
     }
 }
 
+/// Many [`Pair`]s as structure-of-arrays, the input of the f32 lanes of
+/// [`super::fast`]: each component contiguous, so that loading a vector of
+/// them needs no transposition.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PairTable {
+    /// h_x, h_y, h_z of h = L + E.
+    pub h: [Vec<f64>; 3],
+    /// cos ψ.
+    pub cos_light: Vec<f64>,
+    /// cos θ.
+    pub cos_view: Vec<f64>,
+}
+
+impl PairTable {
+    /// The table of `pairs`, in order.
+    pub fn new(pairs: &[Pair]) -> Self {
+        let mut table = PairTable::default();
+        table.extend(pairs.iter().copied());
+        table
+    }
+
+    /// Appends pairs.
+    pub fn extend(&mut self, pairs: impl IntoIterator<Item = Pair>) {
+        for p in pairs {
+            for (column, h) in self.h.iter_mut().zip(p.h) {
+                column.push(h);
+            }
+            self.cos_light.push(p.cos_light);
+            self.cos_view.push(p.cos_view);
+        }
+    }
+
+    /// Removes every pair, keeping the allocations.
+    pub fn clear(&mut self) {
+        self.h.iter_mut().for_each(Vec::clear);
+        self.cos_light.clear();
+        self.cos_view.clear();
+    }
+
+    /// Number of pairs.
+    pub fn len(&self) -> usize {
+        self.cos_light.len()
+    }
+
+    /// True when empty.
+    pub fn is_empty(&self) -> bool {
+        self.cos_light.is_empty()
+    }
+
+    /// Pair `i`.
+    pub fn get(&self, i: usize) -> Pair {
+        Pair {
+            h: [self.h[0][i], self.h[1][i], self.h[2][i]],
+            cos_light: self.cos_light[i],
+            cos_view: self.cos_view[i],
+        }
+    }
+
+    /// Pairs `range` as a table of their own (the blocks of a request).
+    pub fn slice(&self, range: std::ops::Range<usize>) -> PairColumns<'_> {
+        PairColumns {
+            h: [
+                &self.h[0][range.clone()],
+                &self.h[1][range.clone()],
+                &self.h[2][range.clone()],
+            ],
+            cos_light: &self.cos_light[range.clone()],
+            cos_view: &self.cos_view[range],
+        }
+    }
+}
+
+/// A borrowed run of a [`PairTable`].
+#[derive(Debug, Clone, Copy)]
+pub struct PairColumns<'a> {
+    /// h_x, h_y, h_z.
+    pub h: [&'a [f64]; 3],
+    /// cos ψ.
+    pub cos_light: &'a [f64],
+    /// cos θ.
+    pub cos_view: &'a [f64],
+}
+
+impl PairColumns<'_> {
+    /// Number of pairs.
+    pub fn len(&self) -> usize {
+        self.cos_light.len()
+    }
+
+    /// True when empty.
+    pub fn is_empty(&self) -> bool {
+        self.cos_light.is_empty()
+    }
+
+    /// Pair `i`.
+    pub fn get(&self, i: usize) -> Pair {
+        Pair {
+            h: [self.h[0][i], self.h[1][i], self.h[2][i]],
+            cos_light: self.cos_light[i],
+            cos_view: self.cos_view[i],
+        }
+    }
+}
+
 /// cos χ_v of a direction of cosine `cos` refracted into index `n_v` ≥ 1.
 fn refract_cos(cos: f64, n_v: f64) -> f64 {
     (((n_v - 1.0) * (n_v + 1.0) + cos * cos).sqrt() / n_v).min(1.0)

@@ -7,13 +7,16 @@
 //! * [`varnish`] — the clear layer, n_v constant or Cauchy (Eq. 20–25);
 //! * [`brdf`] — the assembled BRDF, bare (Eq. 7) and varnished (Eq. 26), both variants;
 //! * [`batch`] — the same BRDF for many geometries at once, vectorised;
+//! * [`fast`] and [`fresnel_fit`] — `precision: "fast"`: f32 lanes, F as a Chebyshev series, a certified bound;
 //! * [`light`] — collimated, extended (Eq. 27–32) and point sources;
 //! * [`quadrature`] — the adaptive Gauss–Kronrod rule the sources integrate with.
 
 pub mod batch;
 pub mod brdf;
 pub mod distribution;
+pub mod fast;
 pub mod fresnel;
+pub mod fresnel_fit;
 pub mod geometry;
 pub mod light;
 pub mod quadrature;

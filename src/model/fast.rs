@@ -1,0 +1,704 @@
+//! `precision: "fast"` (issue "Fast and accurate"): the BRDF of many
+//! geometries in f32 lanes, with F from a per-wavelength Chebyshev fit
+//! ([`super::fresnel_fit`]), and a **certified** error: every lane carries a
+//! bound on its own relative error, and lanes whose bound is too large are
+//! handed back to be recomputed by the exact path.
+//!
+//! # The promise
+//!
+//! Against `precision: "exact"`, every value v of a request satisfies
+//! |v_fast − v| ≤ [`REL_ERROR`] · v, except values below [`NEGLIGIBLE`] of
+//! the request's largest, M, which satisfy |v_fast − v| ≤ REL_ERROR · M.
+//!
+//! # How it is kept
+//!
+//! The lobe (everything but F) is evaluated in f32 from inputs rounded once
+//! from the f64 [`Pair`] (the tangential half-vector components already
+//! rotated into the stroke frame and divided by m∥, m⊥ in f64). Counting
+//! first-order roundings of u = 2⁻²⁴ through the operations below gives a
+//! relative bound β = (C₀ + C₁ x) u per lane, x being the Beckmann exponent
+//! (its relative error C₁u becomes an absolute error C₁u·x of the exponent):
+//!
+//! | scene     | C₀  | C₁ | where                                                                                 |
+//! |-----------|-----|----|---------------------------------------------------------------------------------------|
+//! | bare      | 48  | 10 | exp 3, sec⁴θ_h 19, D 25, G/(cos ψ cos θ) 8, products 3                                |
+//! | varnished | 112 | 18 | refraction 5 per cosine (h_z 11 after squaring), transmittances 2 × 10, and as above |
+//!
+//! F adds its fit's bound ε_F (truncation, Clenshaw rounding and the
+//! sensitivity to cos χ's own error). A lane is *certified* when
+//! β + ε_F ≤ [`LANE_BUDGET`] and its value is a normal f32 well away from
+//! underflow and overflow. The other lanes get an upper bound on their exact
+//! value (`upper`); the caller recomputes exactly those that are not
+//! provably below NEGLIGIBLE · M, M being bounded from below by the certified
+//! lanes. So the promise holds by construction; `tests/fast.rs` and the
+//! stability suite check it.
+
+use std::f64::consts::PI;
+
+use super::brdf::{lobe, Model};
+use super::distribution::Roughness;
+use super::fresnel::{accumulate_fresnel_batch, fresnel, FresnelIndex};
+use super::fresnel_fit::{clenshaw, FresnelFit, F32_UNIT, MAX_DEGREE};
+use super::geometry::{Pair, PairColumns, PairTable};
+use super::{batch, fresnel_fit};
+
+/// The relative error `"fast"` promises (see the module documentation).
+pub const REL_ERROR: f64 = 2e-5;
+/// Values below this fraction of a request's largest are held to
+/// [`REL_ERROR`] of the largest instead of their own size.
+pub const NEGLIGIBLE: f64 = 1e-6;
+/// Largest certified per-lane bound: the promise less a margin for what
+/// first-order counting leaves out.
+pub const LANE_BUDGET: f64 = 1.6e-5;
+
+/// Beckmann exponents above this are clamped (e^−87 is near f32's smallest
+/// normal); such lanes are never certified.
+const MAX_EXPONENT_F32: f32 = 87.0;
+/// Lanes whose value is below this (f32 near underflow) are not certified.
+const SMALLEST_CERTIFIED: f32 = 1e-30;
+
+/// What a request needs for the fast path: the lane constants and, per
+/// wavelength, F's fit or `None` where F has to be exact.
+#[derive(Debug, Clone)]
+pub struct FastScene {
+    params: LaneParams,
+    fits: Vec<Option<FresnelFit>>,
+    /// The exact indices, for wavelengths without a fit.
+    indices: Vec<FresnelIndex>,
+    roughness: Roughness,
+    model: Model,
+    n_v: Option<f64>,
+    /// The largest ε_F of the fitted wavelengths.
+    fit_bound: f64,
+}
+
+/// Geometries per block: the block's arrays (≈ 60 bytes a lane) stay in L1.
+pub const BLOCK: usize = 512;
+
+/// Reusable buffers of [`FastScene::evaluate_block`], one per thread, so
+/// that a block allocates nothing.
+#[derive(Debug, Default)]
+pub struct Scratch {
+    lobes: LaneLobes,
+    column: Vec<f32>,
+    exact: Vec<f64>,
+}
+
+/// Whether a geometry must be recomputed exactly, given `upper` from
+/// [`FastScene::evaluate_block`] (0 for certified lanes) and a lower bound
+/// on the request's largest value: unless its exact values are provably
+/// below [`NEGLIGIBLE`] of the largest, in which case the fast values
+/// (between 0 and `upper`) are within [`REL_ERROR`] of the largest.
+pub fn needs_exact(upper: f64, largest_lower: f64) -> bool {
+    !(upper <= NEGLIGIBLE * largest_lower)
+}
+
+impl FastScene {
+    /// Fits F at every wavelength of `indices` (the relative indices the
+    /// metal sees, as [`super::SpectralTerms::batch_parts`] returns them),
+    /// for bare metal or a constant varnish `n_v`.
+    pub fn new(
+        roughness: &Roughness,
+        model: Model,
+        n_v: Option<f64>,
+        indices: &[FresnelIndex],
+    ) -> Self {
+        let n_v = n_v.filter(|&n| n != 1.0);
+        let fits: Vec<Option<FresnelFit>> = indices.iter().map(|&i| FresnelFit::new(i)).collect();
+        let fit_bound = fits
+            .iter()
+            .flatten()
+            .map(|f| f.rel_error_bound)
+            .fold(0.0, f64::max);
+        FastScene {
+            params: LaneParams::new(roughness, model, n_v),
+            fits,
+            indices: indices.to_vec(),
+            roughness: *roughness,
+            model,
+            n_v,
+            fit_bound,
+        }
+    }
+
+    /// Wavelengths whose F is evaluated exactly (no fit met its bound).
+    pub fn exact_wavelengths(&self) -> usize {
+        self.fits.iter().filter(|f| f.is_none()).count()
+    }
+
+    /// The highest series degree in use (0 if none).
+    pub fn max_degree(&self) -> usize {
+        self.fits.iter().flatten().map(|f| f.degree()).max().unwrap_or(0)
+    }
+
+    /// The BRDF of every pair at every wavelength into `out` (row-major,
+    /// `out[i · wavelengths + j]`). Writes into `upper[i]` 0 for a certified
+    /// geometry, else an upper bound on its exact values (possibly ∞), for
+    /// [`needs_exact`]; returns a lower bound on the largest exact value among
+    /// the certified geometries.
+    pub fn evaluate_block(
+        &self,
+        pairs: PairColumns<'_>,
+        out: &mut [f64],
+        upper: &mut [f64],
+        scratch: &mut Scratch,
+    ) -> f64 {
+        let (n, nl) = (pairs.len(), self.indices.len());
+        debug_assert_eq!(out.len(), n * nl);
+        debug_assert_eq!(upper.len(), n);
+        let Scratch {
+            lobes,
+            column,
+            exact,
+        } = scratch;
+        lobes.resize(n);
+        lobes_dispatch(&self.params, pairs, lobes);
+        column.resize(n, 0.0);
+        let mut exact_lobes = None;
+        for (j, fit) in self.fits.iter().enumerate() {
+            match fit {
+                Some(fit) => {
+                    fresnel_dispatch(fit, &lobes.cos_chi, &lobes.scale, column);
+                    if nl == 1 {
+                        out.iter_mut().zip(column.iter()).for_each(|(o, &v)| *o = v as f64);
+                    } else {
+                        for (i, &v) in column.iter().enumerate() {
+                            out[i * nl + j] = v as f64;
+                        }
+                    }
+                }
+                None => {
+                    // This wavelength exactly, through the f64 batch path.
+                    let lobes = exact_lobes.get_or_insert_with(|| {
+                        let aos: Vec<Pair> = (0..n).map(|i| pairs.get(i)).collect();
+                        batch::lobes(&aos, &self.roughness, self.model, self.n_v)
+                    });
+                    exact.clear();
+                    exact.resize(n, 0.0);
+                    accumulate_fresnel_batch(&lobes.cos_chi, self.indices[j], &lobes.scale, exact);
+                    for (i, &v) in exact.iter().enumerate() {
+                        out[i * nl + j] = v;
+                    }
+                }
+            }
+        }
+        certify_dispatch(self.fit_bound, nl, lobes, out, upper)
+    }
+
+    /// The exact values of one geometry (what `precision: "exact"` gives),
+    /// for the geometries [`Self::evaluate_block`] could not certify.
+    pub fn exact_row(&self, pair: &Pair, row: &mut [f64]) {
+        row.fill(0.0);
+        if let Some(l) = lobe(pair, &self.roughness, self.model, self.n_v) {
+            for (slot, &index) in row.iter_mut().zip(&self.indices) {
+                *slot = l.scale * fresnel(l.cos_chi, index);
+            }
+        }
+    }
+
+    /// All of `pairs` in one thread: blocks, then the exact recomputation
+    /// of every uncertain geometry not provably negligible. Returns how many
+    /// were recomputed. (The engine does the same across its pool.)
+    pub fn evaluate(&self, pairs: &PairTable, out: &mut [f64]) -> usize {
+        let (n, nl) = (pairs.len(), self.indices.len());
+        let mut upper = vec![0.0; n];
+        let mut scratch = Scratch::default();
+        let mut largest_lower = 0.0f64;
+        for ((start, values), upper) in (0..n)
+            .step_by(BLOCK)
+            .zip(out.chunks_mut(BLOCK * nl))
+            .zip(upper.chunks_mut(BLOCK))
+        {
+            let block = pairs.slice(start..(start + BLOCK).min(n));
+            let lower = self.evaluate_block(block, values, upper, &mut scratch);
+            largest_lower = largest_lower.max(lower);
+        }
+        let mut recomputed = 0;
+        for_each_needing_exact(&upper, largest_lower, |i| {
+            self.exact_row(&pairs.get(i), &mut out[i * nl..][..nl]);
+            recomputed += 1;
+        });
+        recomputed
+    }
+}
+
+/// Calls `f(i)` for every `i` with [`needs_exact`]`(upper[i], largest_lower)`,
+/// scanning 64 at a time with a vectorisable test (the usual answer is none).
+pub fn for_each_needing_exact(upper: &[f64], largest_lower: f64, mut f: impl FnMut(usize)) {
+    for (c, chunk) in upper.chunks(64).enumerate() {
+        if chunk
+            .iter()
+            .fold(false, |any, &u| any | needs_exact(u, largest_lower))
+        {
+            for (i, &u) in chunk.iter().enumerate() {
+                if needs_exact(u, largest_lower) {
+                    f(c * 64 + i);
+                }
+            }
+        }
+    }
+}
+
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512dq+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "aarch64+neon"
+))]
+fn certify_dispatch(
+    fit_bound: f64,
+    nl: usize,
+    lobes: &LaneLobes,
+    out: &[f64],
+    upper: &mut [f64],
+) -> f64 {
+    // The largest lower bound as the largest bit pattern (the bounds are
+    // ≥ 0, whose bits order like the numbers): an integer maximum, which
+    // vectorises where a float one does not.
+    let mut largest_bits = 0u64;
+    let n = upper.len();
+    let (scale, beta) = (&lobes.scale[..n], &lobes.beta[..n]);
+    if nl == 1 {
+        let out = &out[..n];
+        for i in 0..n {
+            let (u, lower) = certify(fit_bound, scale[i], beta[i], out[i]);
+            upper[i] = u;
+            largest_bits = largest_bits.max(lower.to_bits());
+        }
+    } else {
+        for (i, row) in out.chunks_exact(nl).enumerate().take(n) {
+            let largest = row.iter().copied().fold(0.0, f64::max);
+            let (u, lower) = certify(fit_bound, scale[i], beta[i], largest);
+            upper[i] = u;
+            largest_bits = largest_bits.max(lower.to_bits());
+        }
+    }
+    f64::from_bits(largest_bits)
+}
+
+/// One geometry: (`upper`, its contribution to the lower bound of the
+/// largest value). Certified when β + ε_F ≤ [`LANE_BUDGET`] and the lobe is
+/// exactly zero or a normal f32 away from underflow; otherwise `upper`
+/// bounds the exact values (clamped exponents and underflow only
+/// overestimate) or is ∞ when nothing is known.
+#[inline(always)]
+fn certify(fit_bound: f64, scale: f32, beta: f32, largest: f64) -> (f64, f64) {
+    let bound = beta as f64 + fit_bound;
+    let normal = (scale == 0.0) | ((scale >= SMALLEST_CERTIFIED) & scale.is_finite());
+    let certified = normal & (bound <= LANE_BUDGET);
+    let known = scale.is_finite() & largest.is_finite() & !beta.is_nan();
+    let upper = select64(
+        known,
+        largest * (1.0 + bound.min(1.0)) + SMALLEST_CERTIFIED as f64,
+        f64::INFINITY,
+    );
+    (
+        select64(certified, 0.0, upper),
+        select64(certified, largest * (1.0 - LANE_BUDGET), 0.0),
+    )
+}
+
+/// Constants of a batch, in f32 where the lanes use them.
+#[derive(Debug, Clone, Copy)]
+struct LaneParams {
+    physical: bool,
+    cos_sigma: f64,
+    sin_sigma: f64,
+    /// 1/(n_v m∥), 1/(n_v m⊥) (n_v = 1 bare): the tangential scale of the
+    /// exponent, applied in f64.
+    inv_m_par: f64,
+    inv_m_perp: f64,
+    /// 1/n_v² (1 bare), applied in f64 to the tangential |h|².
+    inv_n_v2: f64,
+    /// n_v > 1, or 0 for bare metal.
+    n_v: f32,
+    n_v2_minus_1: f32,
+    inv_n_v: f32,
+    n_v2: f32,
+    /// 1/(π m∥ m⊥) (physical) — the paper's D uses 1/m(β)² instead.
+    d_norm: f32,
+    /// 1/m(β)² at the normal (paper, H along N).
+    inv_m2_at_normal: f32,
+    /// 1/4 or 1/(4π), times 1/n_v² for the physical varnish.
+    prefactor: f32,
+    /// β = (c0 + c1·x)·u.
+    c0: f32,
+    c1: f32,
+}
+
+impl LaneParams {
+    fn new(r: &Roughness, model: Model, n_v: Option<f64>) -> Self {
+        let (cos_sigma, sin_sigma) = r.stroke_direction();
+        let physical = model == Model::Physical;
+        let nv = n_v.unwrap_or(1.0);
+        let (c0, c1) = if n_v.is_some() {
+            (112.0, 18.0)
+        } else {
+            (48.0, 10.0)
+        };
+        let inv_m2_at_normal = cos_sigma * cos_sigma / (r.m_par * r.m_par)
+            + sin_sigma * sin_sigma / (r.m_perp * r.m_perp);
+        LaneParams {
+            physical,
+            cos_sigma,
+            sin_sigma,
+            inv_m_par: 1.0 / (nv * r.m_par),
+            inv_m_perp: 1.0 / (nv * r.m_perp),
+            inv_n_v2: 1.0 / (nv * nv),
+            n_v: n_v.unwrap_or(0.0) as f32,
+            n_v2_minus_1: ((nv - 1.0) * (nv + 1.0)) as f32,
+            inv_n_v: (1.0 / nv) as f32,
+            n_v2: (nv * nv) as f32,
+            d_norm: (1.0 / (PI * r.m_par * r.m_perp)) as f32,
+            inv_m2_at_normal: inv_m2_at_normal as f32,
+            prefactor: if physical {
+                (0.25 / (nv * nv)) as f32
+            } else {
+                (0.25 / PI) as f32
+            },
+            c0: (c0 * F32_UNIT) as f32,
+            c1: (c1 * F32_UNIT) as f32,
+        }
+    }
+}
+
+/// A lane's inputs in f32, each rounded once from its f64 value: the
+/// tangential half vector rotated into the stroke frame and divided by
+/// n_v m∥, n_v m⊥ (a, b), |h_t|²/n_v² (t2), h_z (bare metal; varnished lanes
+/// refract their own), cos ψ, cos θ, and a flag, ∞ when rounding to f32
+/// would change the case (h_z > 0 underflowing to 0), else 0, added to β.
+#[inline(always)]
+fn lane_inputs(p: &LaneParams, x: f64, y: f64, z: f64, l: f64, v: f64) -> [f32; 7] {
+    let h_par = x * p.cos_sigma + y * p.sin_sigma;
+    let h_perp = y * p.cos_sigma - x * p.sin_sigma;
+    let degenerate = ((z > 0.0) & (z < 1e-30)) | !(x.is_finite() & y.is_finite());
+    [
+        (h_par * p.inv_m_par) as f32,
+        (h_perp * p.inv_m_perp) as f32,
+        ((x * x + y * y) * p.inv_n_v2) as f32,
+        z as f32,
+        l as f32,
+        v as f32,
+        if degenerate { f32::INFINITY } else { 0.0 },
+    ]
+}
+
+/// λ-independent lane results: value = scale · F(cos χ), and β.
+#[derive(Debug, Default)]
+struct LaneLobes {
+    scale: Vec<f32>,
+    cos_chi: Vec<f32>,
+    beta: Vec<f32>,
+}
+
+impl LaneLobes {
+    fn resize(&mut self, n: usize) {
+        self.scale.resize(n, 0.0);
+        self.cos_chi.resize(n, 0.0);
+        self.beta.resize(n, 0.0);
+    }
+}
+
+/// e^(−x) for x ∈ [0, 87] in f32 without branches: x = k ln 2 + r,
+/// |r| ≤ ln 2/2, e^(−r) by Horner on its Taylor series to r⁷ (remainder
+/// < 6e-9), 2^(−k) from exponent bits. Relative error ≤ 3u.
+#[inline(always)]
+fn exp_neg(x: f32) -> f32 {
+    // ln 2 = LN_2_HI + LN_2_LO with k·LN_2_HI exact for k < 2⁹ (Cephes).
+    const LN_2_HI: f32 = 0.693_359_4;
+    const LN_2_LO: f32 = -2.121_944_4e-4;
+    const SHIFTER: f32 = 12_582_912.0; // 1.5·2²³
+    let x = x.clamp(0.0, MAX_EXPONENT_F32);
+    let shifted = x * std::f32::consts::LOG2_E + SHIFTER;
+    let k = shifted - SHIFTER;
+    // The integer k sits in the low mantissa bits of `shifted`.
+    let k_bits = shifted.to_bits().wrapping_sub(SHIFTER.to_bits());
+    let r = (k * LN_2_HI - x) + k * LN_2_LO;
+    let mut p = 1.0 / 5040.0f32;
+    for c in [1.0 / 720.0, 1.0 / 120.0, 1.0 / 24.0, 1.0 / 6.0, 0.5, 1.0, 1.0] {
+        p = p.mul_add(r, c);
+    }
+    // k ∈ [0, 126]: exponent field 127 − k ≥ 1, a normal number.
+    p * f32::from_bits((127u32.wrapping_sub(k_bits)) << 23)
+}
+
+#[inline(always)]
+fn select64(condition: bool, yes: f64, no: f64) -> f64 {
+    let mask = (condition as u64).wrapping_neg();
+    f64::from_bits((yes.to_bits() & mask) | (no.to_bits() & !mask))
+}
+
+#[inline(always)]
+fn select(condition: bool, yes: f32, no: f32) -> f32 {
+    let mask = (condition as u32).wrapping_neg();
+    f32::from_bits((yes.to_bits() & mask) | (no.to_bits() & !mask))
+}
+
+/// T(c)/c of a dielectric entered from air (MODEL.md §"Numerics"), f32:
+/// with a = sqrt(n_v² − 1 + c²), ½(4a/(a + c)² + 4n_v²a/(n_v²c + a)²),
+/// finite at c = 0.
+#[inline(always)]
+fn transmittance_over_cos(p: &LaneParams, c: f32) -> f32 {
+    let a = c.mul_add(c, p.n_v2_minus_1).sqrt();
+    let s = a + c;
+    let q = p.n_v2.mul_add(c, a);
+    2.0 * a * (1.0 / (s * s) + p.n_v2 / (q * q))
+}
+
+/// One lane: the same equations as [`super::batch`]'s lobe (and so as
+/// [`super::brdf::lobe`]), in f32, with its bound β.
+#[inline(always)]
+fn lane<const VARNISHED: bool, const PHYSICAL: bool>(
+    p: &LaneParams,
+    a: f32,
+    b: f32,
+    t2: f32,
+    h_z: f32,
+    cos_l_air: f32,
+    cos_v_air: f32,
+    flag: f32,
+) -> (f32, f32, f32) {
+    let (cos_l, cos_v, h_z) = if VARNISHED {
+        let refract = |c: f32| (c.mul_add(c, p.n_v2_minus_1).sqrt() * p.inv_n_v).min(1.0);
+        let (l, v) = (refract(cos_l_air), refract(cos_v_air));
+        (l, v, l + v)
+    } else {
+        (cos_l_air, cos_v_air, h_z)
+    };
+    let valid = h_z > 0.0;
+    let h_z2 = h_z * h_z;
+    let inv_h_z2 = 1.0 / select(valid, h_z2, 1.0);
+    let norm2 = t2 + h_z2;
+    let weighted = a.mul_add(a, b * b);
+    let x = weighted * inv_h_z2;
+    let sec2 = norm2 * inv_h_z2;
+    let d_factor = if PHYSICAL {
+        p.d_norm
+    } else {
+        // 1/m(β)² = (h∥²/m∥² + h⊥²/m⊥²)/|h_t|² (the n_v² cancel).
+        let tilted = t2 > 0.0;
+        select(
+            tilted,
+            weighted / select(tilted, t2, 1.0),
+            p.inv_m2_at_normal,
+        )
+    };
+    let d = exp_neg(x) * (sec2 * sec2) * d_factor;
+    // G = min(1, k cos θ, k cos ψ) with k = 4h_z/|h|² (Eq. 18), and
+    // G/(cos ψ cos θ) = min(|h|² c_max, 4h_z cos ψ cos θ)/(cos ψ cos θ |h|² c_max)
+    // with c_max = max(cos ψ, cos θ): one division. Its denominator vanishes
+    // at 90° (the limit is left to the exact path: such lanes are flagged).
+    let four_h_z = 4.0 * h_z;
+    let cos_product = cos_l * cos_v;
+    let (geometric, denominator) = if PHYSICAL || !VARNISHED {
+        let c_max = cos_l.max(cos_v);
+        let norm2_c_max = norm2 * c_max;
+        let denominator = cos_product * norm2_c_max;
+        let g_ratio = norm2_c_max.min(four_h_z * cos_product) / denominator;
+        let geometric = if VARNISHED {
+            transmittance_over_cos(p, cos_l_air) * cos_l_air
+                * (transmittance_over_cos(p, cos_v_air) * cos_v_air)
+                * g_ratio
+        } else {
+            g_ratio
+        };
+        (geometric, denominator)
+    } else {
+        // Paper, varnished: (T_s/cos ψ)(T_i/cos θ) G with the air cosines.
+        let g = norm2.min(four_h_z * cos_v).min(four_h_z * cos_l) / norm2;
+        (
+            transmittance_over_cos(p, cos_l_air) * transmittance_over_cos(p, cos_v_air) * g,
+            norm2,
+        )
+    };
+    let scale = select(valid, p.prefactor * d * geometric, 0.0);
+    let cos_chi = (0.5 * norm2.sqrt()).min(1.0);
+    // A denominator near underflow loses the bound: not certified.
+    let unsafe_denominator = select(denominator >= 1e-30, 0.0, f32::INFINITY);
+    let beta = select(valid, p.c1.mul_add(x, p.c0) + unsafe_denominator, 0.0) + flag;
+    (scale, cos_chi, beta)
+}
+
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512dq+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "aarch64+neon"
+))]
+fn lobes_dispatch<'a>(p: &LaneParams, pairs: PairColumns<'a>, out: &mut LaneLobes) {
+    match (p.n_v > 1.0, p.physical) {
+        (true, true) => lobes_loop::<true, true>(p, pairs, out),
+        (true, false) => lobes_loop::<true, false>(p, pairs, out),
+        (false, true) => lobes_loop::<false, true>(p, pairs, out),
+        (false, false) => lobes_loop::<false, false>(p, pairs, out),
+    }
+}
+
+#[inline(always)]
+fn lobes_loop<const VARNISHED: bool, const PHYSICAL: bool>(
+    p: &LaneParams,
+    pairs: PairColumns<'_>,
+    out: &mut LaneLobes,
+) {
+    // Rounded inputs for a run of lanes, then the lanes: two loops, so that
+    // the second is all f32 and vectorises at the full f32 width.
+    const RUN: usize = 128;
+    let mut inputs = [[0.0f32; RUN]; 7];
+    let n = pairs.len();
+    for start in (0..n).step_by(RUN) {
+        let len = RUN.min(n - start);
+        let [xs, ys, zs] = pairs.h;
+        let (xs, ys, zs) = (&xs[start..][..len], &ys[start..][..len], &zs[start..][..len]);
+        let (ls, vs) = (
+            &pairs.cos_light[start..][..len],
+            &pairs.cos_view[start..][..len],
+        );
+        for i in 0..len {
+            let lane = lane_inputs(p, xs[i], ys[i], zs[i], ls[i], vs[i]);
+            for (column, value) in inputs.iter_mut().zip(lane) {
+                column[i] = value;
+            }
+        }
+        let [a, b, t2, h_z, l, v, flag] = &inputs;
+        let (scale, cos_chi, beta) = (
+            &mut out.scale[start..][..len],
+            &mut out.cos_chi[start..][..len],
+            &mut out.beta[start..][..len],
+        );
+        for i in 0..len {
+            let (s, c, e) =
+                lane::<VARNISHED, PHYSICAL>(p, a[i], b[i], t2[i], h_z[i], l[i], v[i], flag[i]);
+            scale[i] = s;
+            cos_chi[i] = c;
+            beta[i] = e;
+        }
+    }
+}
+
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512dq+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "aarch64+neon"
+))]
+fn fresnel_dispatch(fit: &FresnelFit, cos_chi: &[f32], scale: &[f32], out: &mut [f32]) {
+    let a = fit.coefficients();
+    match fit.degree() {
+        8 => fresnel_loop::<8>(a, cos_chi, scale, out),
+        12 => fresnel_loop::<12>(a, cos_chi, scale, out),
+        16 => fresnel_loop::<16>(a, cos_chi, scale, out),
+        24 => fresnel_loop::<24>(a, cos_chi, scale, out),
+        _ => fresnel_loop::<32>(a, cos_chi, scale, out),
+    }
+}
+
+#[inline(always)]
+fn fresnel_loop<const D: usize>(
+    a: &[f32; MAX_DEGREE + 1],
+    cos_chi: &[f32],
+    scale: &[f32],
+    out: &mut [f32],
+) {
+    for ((o, &c), &s) in out.iter_mut().zip(cos_chi).zip(scale) {
+        *o = s * clenshaw::<D>(a, c);
+    }
+}
+
+// The fit module's degrees are the ones dispatched above.
+const _: () = assert!(fresnel_fit::DEGREES.len() == 5 && fresnel_fit::MAX_DEGREE == 32);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::geometry::Direction;
+
+    /// Directions uniform over the hemisphere from a fixed xorshift
+    /// sequence, plus grazing and mirror pairs.
+    fn pairs(count: usize, seed: u64) -> Vec<Pair> {
+        let mut state = seed | 1;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut direction = || {
+            let z: f64 = next();
+            let phi = 2.0 * PI * next();
+            let r = (1.0 - z * z).max(0.0).sqrt();
+            Direction::from_vector([r * phi.cos(), r * phi.sin(), z])
+        };
+        let mut out: Vec<Pair> = (0..count)
+            .map(|_| Pair::from_directions(direction(), direction()))
+            .collect();
+        for psi in [0.0, 1e-6, 30.0, 60.0, 89.0, 90.0 - 1e-6, 90.0] {
+            for theta in [0.0, 30.0, 60.0, 89.9, 90.0] {
+                for phi in [0.0, 1e-7, 90.0, 180.0] {
+                    out.push(Pair::in_plane_deg(psi, theta, phi));
+                }
+            }
+        }
+        out
+    }
+
+    /// The promise of the module documentation, checked value by value.
+    fn assert_within_promise(fast: &[f64], exact: &[f64], what: &str) {
+        let largest = exact.iter().copied().fold(0.0, f64::max);
+        for (i, (&f, &e)) in fast.iter().zip(exact).enumerate() {
+            assert!(f.is_finite() && f >= 0.0, "{what}: value {i} = {f}");
+            let allowed = REL_ERROR * if e >= NEGLIGIBLE * largest { e } else { largest };
+            assert!(
+                (f - e).abs() <= allowed,
+                "{what}: value {i}: fast {f:e}, exact {e:e} (largest {largest:e})"
+            );
+        }
+    }
+
+    #[test]
+    fn fast_is_within_its_promise_of_exact() {
+        let ps = pairs(4000, 0x2545_F491_4F6C_DD1D);
+        let spectra: [&[(f64, f64)]; 3] = [
+            &[(0.2, 3.0)],
+            &[(0.49, 4.86), (1.5, 1.9), (0.05, 2.0)],
+            // A near-lossless wavelength, evaluated exactly, beside a metal.
+            &[(1.0, 0.0), (2.29, 3.37)],
+        ];
+        for model in [Model::Physical, Model::Paper] {
+            for n_v in [None, Some(1.5)] {
+                for r in [
+                    Roughness::anisotropic(0.2, 0.3, 0.0),
+                    Roughness::anisotropic(0.05, 0.4, 30.0),
+                    Roughness::isotropic(1e-3),
+                    Roughness::isotropic(1.0),
+                ] {
+                    for spectrum in spectra {
+                        let indices: Vec<FresnelIndex> = spectrum
+                            .iter()
+                            .map(|&(n, k)| FresnelIndex::relative(n, k, n_v.unwrap_or(1.0)))
+                            .collect();
+                        let scene = FastScene::new(&r, model, n_v, &indices);
+                        let nl = indices.len();
+                        let mut fast = vec![0.0; ps.len() * nl];
+                        scene.evaluate(&PairTable::new(&ps), &mut fast);
+                        let mut exact = vec![0.0; ps.len() * nl];
+                        for (p, row) in ps.iter().zip(exact.chunks_mut(nl)) {
+                            scene.exact_row(p, row);
+                        }
+                        assert_within_promise(
+                            &fast,
+                            &exact,
+                            &format!("{model:?} {n_v:?} {r:?} {spectrum:?}"),
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn exp_neg_is_within_three_units_of_f32_rounding() {
+        for i in 0..87_000 {
+            let x = i as f32 * 1e-3;
+            let want = (-(x as f64)).exp();
+            let got = exp_neg(x) as f64;
+            assert!((got - want).abs() <= 3.0 * F32_UNIT * want, "x = {x}");
+        }
+    }
+}

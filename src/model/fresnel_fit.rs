@@ -1,0 +1,243 @@
+//! F(cos χ) at one wavelength as a Chebyshev series evaluated in f32, for
+//! `precision: "fast"` (issue "Fast and accurate"; [`super::fast`]).
+//!
+//! For a fixed index N, F is a smooth function of c = cos χ on [0, 1]: its
+//! singularities (the branch points c² = 1 − N² and the zeros of the
+//! denominators) lie off the interval unless the interface is nearly
+//! lossless, so its Chebyshev series converges geometrically. A fit is made
+//! from the exact [`fresnel`] at Chebyshev nodes and **accepted only with a
+//! bound**: [`FresnelFit::rel_error_bound`] adds
+//!
+//! * the truncation error, measured against the exact F at
+//!   [`CHECK_POINTS`] + 1 points, times 1.5 (the error curve of a converged
+//!   series is a smooth near-equioscillation, so its maximum between points
+//!   exceeds the sampled one by far less);
+//! * the f32 rounding of Clenshaw's recurrence, from the running-error bound
+//!   of N. J. Higham, *Accuracy and Stability of Numerical Algorithms*
+//!   (2002), §5.1 (each rounding of b_k reaches the sum through U_{k−1}(t),
+//!   |U_{k−1}| ≤ k), and of the f32 coefficients;
+//! * the sensitivity |c F′/F| times the relative error the caller's cos χ
+//!   carries ([`COS_CHI_ULPS`]).
+//!
+//! Near-lossless interfaces (κ ≈ 0, where F has a square-root branch point
+//! at the critical angle or vanishes at n = 1) fail the bound and are
+//! evaluated exactly.
+
+use super::fresnel::{fresnel, FresnelIndex};
+
+/// Series degrees tried, in order; each is compiled as its own loop.
+pub const DEGREES: [usize; 5] = [8, 12, 16, 24, 32];
+/// Largest degree.
+pub const MAX_DEGREE: usize = 32;
+/// Uniform points in c at which the fit is checked (plus c = 1).
+pub const CHECK_POINTS: usize = 512;
+/// Relative error (in units of f32 rounding, 2⁻²⁴) that the fast lobe's
+/// cos χ may carry: |h|² from rounded (bare) or refracted (varnished)
+/// components, its square root and a halving; 3 bare, 7 varnished.
+pub const COS_CHI_ULPS: f64 = 8.0;
+/// A fit is used only if its bound is at most this.
+pub const MAX_REL_ERROR: f64 = 6e-6;
+
+/// f32 unit roundoff, 2⁻²⁴.
+pub const F32_UNIT: f64 = 1.0 / 16_777_216.0;
+
+/// F at one wavelength as a0 + Σ a_k T_k(2c − 1), k = 1..degree.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FresnelFit {
+    /// a_0 (already halved), a_1, …, a_degree, then zeros.
+    coefficients: [f32; MAX_DEGREE + 1],
+    degree: usize,
+    /// Bound on |F_fit(c) − F(c)|/F(c) over c ∈ [0, 1], cos χ error included.
+    pub rel_error_bound: f64,
+}
+
+impl FresnelFit {
+    /// The lowest-degree fit of F for `index` whose bound is at most
+    /// [`MAX_REL_ERROR`], or `None` if even [`MAX_DEGREE`] does not reach it.
+    pub fn new(index: FresnelIndex) -> Option<Self> {
+        let checks: Vec<(f64, f64, f64)> = (0..=CHECK_POINTS)
+            .map(|j| {
+                let c = j as f64 / CHECK_POINTS as f64;
+                let f = fresnel(c, index);
+                // |c F′(c)| by a central difference, one-sided at the ends.
+                let h = 1e-6;
+                let (lo, hi) = ((c - h).max(0.0), (c + h).min(1.0));
+                let slope = (fresnel(hi, index) - fresnel(lo, index)) / (hi - lo);
+                (c, f, (c * slope).abs())
+            })
+            .collect();
+        if checks.iter().any(|&(_, f, _)| f <= 1e-6) {
+            return None; // F vanishes somewhere (near-lossless): relative bound meaningless
+        }
+        DEGREES
+            .iter()
+            .map(|&degree| Self::fit(index, degree, &checks))
+            .find(|fit| fit.rel_error_bound <= MAX_REL_ERROR)
+    }
+
+    /// The degree-`degree` interpolant at the Chebyshev nodes and its bound.
+    fn fit(index: FresnelIndex, degree: usize, checks: &[(f64, f64, f64)]) -> Self {
+        use std::f64::consts::PI;
+        let nodes = degree + 1;
+        let values: Vec<f64> = (0..nodes)
+            .map(|j| {
+                let t = (PI * (j as f64 + 0.5) / nodes as f64).cos();
+                fresnel(0.5 * (t + 1.0), index)
+            })
+            .collect();
+        let mut a = [0.0f64; MAX_DEGREE + 1];
+        for (k, a_k) in a.iter_mut().enumerate().take(nodes) {
+            let sum: f64 = values
+                .iter()
+                .enumerate()
+                .map(|(j, v)| v * (PI * k as f64 * (j as f64 + 0.5) / nodes as f64).cos())
+                .sum();
+            *a_k = 2.0 * sum / nodes as f64;
+        }
+        a[0] *= 0.5;
+        let mut coefficients = [0.0f32; MAX_DEGREE + 1];
+        for (c32, c64) in coefficients.iter_mut().zip(a) {
+            *c32 = c64 as f32;
+        }
+        let coefficient_rounding: f64 = a.iter().map(|x| x.abs()).sum::<f64>() * F32_UNIT;
+        let mut truncation = 0.0f64;
+        let mut rounding = 0.0f64;
+        let mut sensitivity = 0.0f64;
+        for &(c, f, c_slope) in checks {
+            let t = 2.0 * c - 1.0;
+            let (series, running) = clenshaw_with_bound(&a[..nodes], t);
+            truncation = truncation.max((series - f).abs() / f);
+            rounding = rounding.max((running + coefficient_rounding) / f);
+            // The caller's c has relative error COS_CHI_ULPS·u; t = 2c − 1
+            // adds one rounding of |t|.
+            let dc = COS_CHI_ULPS * F32_UNIT * c + 0.5 * F32_UNIT * t.abs();
+            sensitivity = sensitivity.max(c_slope / c.max(f64::MIN_POSITIVE) * dc / f);
+        }
+        FresnelFit {
+            coefficients,
+            degree,
+            rel_error_bound: 1.5 * truncation + rounding + sensitivity,
+        }
+    }
+
+    /// The series degree.
+    pub fn degree(&self) -> usize {
+        self.degree
+    }
+
+    /// The coefficients, zero past [`Self::degree`].
+    pub fn coefficients(&self) -> &[f32; MAX_DEGREE + 1] {
+        &self.coefficients
+    }
+
+    /// F_fit(c) in f32 (the lane loops inline [`clenshaw`] instead).
+    pub fn eval(&self, cos_chi: f32) -> f32 {
+        match self.degree {
+            8 => clenshaw::<8>(&self.coefficients, cos_chi),
+            12 => clenshaw::<12>(&self.coefficients, cos_chi),
+            16 => clenshaw::<16>(&self.coefficients, cos_chi),
+            24 => clenshaw::<24>(&self.coefficients, cos_chi),
+            _ => clenshaw::<32>(&self.coefficients, cos_chi),
+        }
+    }
+}
+
+/// Σ a_k T_k(t) by Clenshaw in f64, and the bound on the f32 rounding of the
+/// same recurrence: Σ_k k · u(|a_k + 2t b_{k+1}| + |b_k|) for the two
+/// roundings of each step, plus those of the final step.
+fn clenshaw_with_bound(a: &[f64], t: f64) -> (f64, f64) {
+    let (mut b1, mut b2) = (0.0f64, 0.0f64);
+    let mut bound = 0.0;
+    for k in (1..a.len()).rev() {
+        let partial = a[k] + 2.0 * t * b1;
+        let b = partial - b2;
+        bound += k as f64 * F32_UNIT * (partial.abs() + b.abs());
+        (b1, b2) = (b, b1);
+    }
+    let partial = a[0] + t * b1;
+    let s = partial - b2;
+    bound += F32_UNIT * (partial.abs() + s.abs());
+    (s, bound)
+}
+
+/// a0 + Σ_{k=1..D} a_k T_k(2c − 1) in f32 by Clenshaw's recurrence; D is a
+/// compile-time constant so that lane loops unroll it.
+#[inline(always)]
+pub fn clenshaw<const D: usize>(a: &[f32; MAX_DEGREE + 1], cos_chi: f32) -> f32 {
+    let t = 2.0 * cos_chi - 1.0;
+    let two_t = 2.0 * t;
+    let (mut b1, mut b2) = (0.0f32, 0.0f32);
+    let mut k = D;
+    while k >= 1 {
+        let b = two_t.mul_add(b1, a[k]) - b2;
+        (b1, b2) = (b, b1);
+        k -= 1;
+    }
+    t.mul_add(b1, a[0]) - b2
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Indices across the embedded metals' range, bare and under varnish.
+    fn metal_indices() -> Vec<(f64, f64, f64)> {
+        let mut out = Vec::new();
+        for (n, k) in [
+            (0.2, 3.0),
+            (0.05, 2.0),
+            (0.49, 4.86),
+            (1.5, 1.9),
+            (2.29, 3.37),
+            (3.0, 4.0),
+            (1.2, 7.0),
+            (0.1, 10.0),
+        ] {
+            for n_v in [1.0, 1.5, 2.0] {
+                out.push((n, k, n_v));
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn fits_of_metals_meet_their_bound_on_a_dense_grid() {
+        for (n, k, n_v) in metal_indices() {
+            let index = FresnelIndex::relative(n, k, n_v);
+            let fit = FresnelFit::new(index)
+                .unwrap_or_else(|| panic!("no fit for n = {n}, κ = {k}, n_v = {n_v}"));
+            assert!(fit.rel_error_bound <= MAX_REL_ERROR);
+            // 20 001 points, none of them check points, evaluated in f32 from
+            // an f32 cos χ: the error the lanes see, cos χ rounding included.
+            for j in 0..20_000 {
+                let c = (j as f64 + 0.37) / 20_000.0;
+                let exact = fresnel(c, index);
+                let got = fit.eval(c as f32) as f64;
+                assert!(
+                    (got - exact).abs() <= fit.rel_error_bound * exact,
+                    "n = {n}, κ = {k}, n_v = {n_v}, degree {}: c = {c}: {got} vs {exact} (bound {:e})",
+                    fit.degree,
+                    fit.rel_error_bound
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn near_lossless_interfaces_are_refused() {
+        // n = 1, κ = 0 reflects nothing; glass from inside has total
+        // internal reflection with a branch point at its critical angle.
+        assert!(FresnelFit::new(FresnelIndex::new(1.0, 0.0)).is_none());
+        assert!(FresnelFit::new(FresnelIndex::new(0.66, 0.0)).is_none());
+    }
+
+    #[test]
+    fn clenshaw_sums_the_chebyshev_series() {
+        // 0.25 + 0.5 T1 + 0.125 T2 with T1 = t, T2 = 2t² − 1 at c = 0.8, t = 0.6.
+        let mut a = [0.0f32; MAX_DEGREE + 1];
+        a[..3].copy_from_slice(&[0.25, 0.5, 0.125]);
+        let t = 0.6f64;
+        let want = 0.25 + 0.5 * t + 0.125 * (2.0 * t * t - 1.0);
+        assert!((clenshaw::<8>(&a, 0.8) as f64 - want).abs() < 1e-7);
+    }
+}
