@@ -13,8 +13,10 @@ use serde_json::{json, Value};
 use crate::api::color::{color_response, Format};
 use crate::api::Limits;
 use crate::model::fast::{self, FastScene};
+use crate::model::fresnel::FresnelIndex;
 use crate::model::{
-    batch, geometry::PairTable, Direction, IndexSamples, Model, Pair, Roughness, SpectralTerms, Surface,
+    batch, geometry::PairTable, Direction, IndexSamples, Model, Pair, Roughness, SpectralTerms,
+    Surface,
 };
 use crate::spectral::Database;
 
@@ -139,6 +141,19 @@ fn fast_samples_per_s(pairs: &[Pair], duration: Duration) -> (f64, f64, usize) {
     )
 }
 
+/// µs to prepare the fast path per wavelength (fitting F), over a spread of
+/// metal indices.
+fn fast_setup_us(duration: Duration) -> f64 {
+    let s = surface();
+    let indices: Vec<FresnelIndex> = (0..64)
+        .map(|i| FresnelIndex::new(0.1 + 0.05 * i as f64, 1.0 + 0.1 * i as f64))
+        .collect();
+    let rounds = rate(duration, || {
+        std::hint::black_box(FastScene::new(&s.roughness, s.model, None, &indices));
+    });
+    1e6 / (rounds * indices.len() as f64)
+}
+
 /// The largest error of `fast` against `exact` in units of the promise's
 /// scale: |f − e|/e, or |f − e|/M for e below NEGLIGIBLE · M.
 pub fn promise_error(fast: &[f64], exact: &[f64]) -> f64 {
@@ -146,7 +161,11 @@ pub fn promise_error(fast: &[f64], exact: &[f64]) -> f64 {
     fast.iter()
         .zip(exact)
         .map(|(&f, &e)| {
-            let scale = if e >= fast::NEGLIGIBLE * largest { e } else { largest };
+            let scale = if e >= fast::NEGLIGIBLE * largest {
+                e
+            } else {
+                largest
+            };
             if scale > 0.0 {
                 (f - e).abs() / scale
             } else {
@@ -189,6 +208,7 @@ fn measure(seconds: f64) -> Value {
     let one = brdf_samples_per_s(&pairs, 1, duration);
     let spectral = brdf_samples_per_s(&pairs[..1 << 13], 81, duration);
     let (fast_rate, fast_error, recomputed) = fast_samples_per_s(&pairs, duration);
+    let setup = fast_setup_us(duration / 4);
     let db = Database::embedded();
     let colors = colors_per_s(&db, duration);
     json!({
@@ -200,6 +220,7 @@ fn measure(seconds: f64) -> Value {
                 "max_rel_error": fast_error,
                 "error_bound": fast::REL_ERROR,
                 "recomputed_exactly": recomputed as f64 / pairs.len() as f64,
+                "setup_us_per_wavelength": setup,
             },
             "brdf_exact_81lambda": {"samples_per_s": spectral, "ns_per_81_wavelength_spectrum": 81e9 / spectral},
             "color_default": {"colors_per_s": colors},

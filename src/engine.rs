@@ -11,7 +11,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use rayon::prelude::*;
 use serde::Serialize;
 
+use crate::model::fast::{self, FastScene, Scratch};
 use crate::model::fresnel::accumulate_fresnel_batch;
+use crate::model::geometry::PairTable;
 use crate::model::light::{evaluate_until, lobe_width_deg};
 use crate::model::{batch, Pair};
 use crate::model::{Geometry, Light, LightReport, QuadratureLimits, SpectralTerms, Surface};
@@ -31,6 +33,37 @@ pub struct BrdfJob {
     pub terms: SpectralTerms,
     /// The geometries, in response order.
     pub geometries: Vec<Geometry>,
+    /// The precision asked for.
+    pub precision: Precision,
+}
+
+/// `precision` of a request (API.md): the f64 reference path, or the f32
+/// lanes of [`crate::model::fast`] within [`fast::REL_ERROR`] of it.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Precision {
+    /// f64 throughout (the default).
+    #[default]
+    Exact,
+    /// Certified f32 lanes, where they apply.
+    Fast,
+}
+
+/// How `precision: "fast"` went, in the plan.
+#[derive(Debug, Clone, Default, Serialize, PartialEq)]
+pub struct FastPlan {
+    /// The promise: relative error against `exact`, or relative to the
+    /// request's largest value for values below `negligible` of it.
+    pub rel_error_bound: f64,
+    /// See `rel_error_bound`.
+    pub negligible: f64,
+    /// Geometries whose f32 bound was too loose and whose values were
+    /// recomputed exactly.
+    pub recomputed_geometries: usize,
+    /// Wavelengths whose F had no Chebyshev fit within its bound (nearly
+    /// lossless interfaces) and was evaluated exactly.
+    pub exact_wavelengths: usize,
+    /// The highest degree of the per-wavelength Chebyshev series of F.
+    pub fresnel_series_degree: usize,
 }
 
 /// What was done, reported in the response's `plan`.
@@ -73,6 +106,15 @@ pub struct Plan {
     /// vectorised together, for collimated light at few wavelengths) or
     /// `per_geometry` (each geometry's spectrum vectorised over wavelengths).
     pub evaluation: &'static str,
+    /// `exact` or `fast`: what was used (see `precision_note` when they
+    /// differ from the request).
+    pub precision: &'static str,
+    /// Why `fast` was asked for and `exact` used.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub precision_note: Option<&'static str>,
+    /// Details of the fast path, when it ran.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fast: Option<FastPlan>,
     /// Time spent computing, ms.
     pub compute_ms: f64,
 }
@@ -96,6 +138,10 @@ pub struct Cancelled;
 const BATCH_MAX_WAVELENGTHS: usize = 4;
 /// Geometries per block of the batch path.
 const BATCH_GEOMETRIES: usize = 512;
+/// Below this many geometries `"fast"` runs the exact path: fitting F costs
+/// about as much per wavelength as ~2000 exact evaluations (BENCHMARKS.md),
+/// which fewer geometries do not earn back.
+pub const FAST_MIN_GEOMETRIES: usize = 4096;
 
 const SKIP_RULE: &str = "an integral is replaced by the central ray when the source's angular spread is below a quarter of the lobe width 2·m_min and the BRDF at the source's edges agrees with the central ray to half the tolerance at every wavelength";
 
@@ -122,6 +168,7 @@ impl BrdfJob {
             lobe_width_deg: lobe_width_deg(&self.surface.roughness),
             skip_rule: (!matches!(self.light, Light::Collimated)).then_some(SKIP_RULE),
             evaluation: "per_geometry",
+            precision: "exact",
             ..Plan::default()
         }
     }
@@ -171,6 +218,78 @@ impl BrdfJob {
         Some(Ok(()))
     }
 
+    /// `precision: "fast"`: collimated light, bare metal or a constant
+    /// varnish, enough geometries. Blocks of geometries through the f32
+    /// lanes of [`crate::model::fast`] across the pool; then, once the
+    /// request's largest value is bounded, the exact recomputation of every
+    /// geometry whose bound was too loose and whose values are not
+    /// negligible. `Err(note)` says why it does not apply.
+    fn run_fast(
+        &self,
+        cancel: &AtomicBool,
+        values: &mut [f64],
+        plan: &mut Plan,
+    ) -> Result<Result<(), Cancelled>, &'static str> {
+        if !matches!(self.light, Light::Collimated) {
+            return Err("the fast path covers collimated light; extended and point sources are integrated exactly");
+        }
+        let Some((n_v, indices)) = self.terms.batch_parts() else {
+            return Err("the fast path covers bare metal and constant varnish; a dispersive varnish is evaluated exactly");
+        };
+        if self.geometries.len() < FAST_MIN_GEOMETRIES {
+            return Err("below 4096 geometries the exact path is as fast (fitting F per wavelength does not pay off)");
+        }
+        let nl = indices.len();
+        let scene = FastScene::new(&self.surface.roughness, self.surface.model, n_v, &indices);
+        let mut upper = vec![0.0; self.geometries.len()];
+        let pair =
+            |g: &Geometry| Pair::in_plane_deg(g.incidence_deg, g.observation_deg, g.azimuth_deg);
+        let largest_lower = values
+            .par_chunks_mut(fast::BLOCK * nl)
+            .zip(upper.par_chunks_mut(fast::BLOCK))
+            .zip(self.geometries.par_chunks(fast::BLOCK))
+            .map_init(
+                || (Scratch::default(), PairTable::default()),
+                |(scratch, table), ((block, upper), geometries)| {
+                    if cancel.load(Ordering::Relaxed) {
+                        return 0.0;
+                    }
+                    table.clear();
+                    table.extend(geometries.iter().map(pair));
+                    scene.evaluate_block(table.slice(0..geometries.len()), block, upper, scratch)
+                },
+            )
+            .reduce(|| 0.0, f64::max);
+        if cancel.load(Ordering::Relaxed) {
+            return Ok(Err(Cancelled));
+        }
+        let recomputed: usize = values
+            .par_chunks_mut(fast::BLOCK * nl)
+            .zip(upper.par_chunks(fast::BLOCK))
+            .zip(self.geometries.par_chunks(fast::BLOCK))
+            .map(|((block, upper), geometries)| {
+                let mut count = 0;
+                fast::for_each_needing_exact(upper, largest_lower, |i| {
+                    scene.exact_row(&pair(&geometries[i]), &mut block[i * nl..][..nl]);
+                    count += 1;
+                });
+                count
+            })
+            .sum();
+        plan.collimated_geometries = self.geometries.len();
+        plan.quadrature_points = self.geometries.len();
+        plan.evaluation = "batch";
+        plan.precision = "fast";
+        plan.fast = Some(FastPlan {
+            rel_error_bound: fast::REL_ERROR,
+            negligible: fast::NEGLIGIBLE,
+            recomputed_geometries: recomputed,
+            exact_wavelengths: scene.exact_wavelengths(),
+            fresnel_series_degree: scene.max_degree(),
+        });
+        Ok(Ok(()))
+    }
+
     /// Evaluates every geometry, in parallel; returns `Err(Cancelled)` as soon
     /// as `cancel` is set.
     pub fn run(&self, cancel: &AtomicBool) -> Result<BrdfOutput, Cancelled> {
@@ -186,6 +305,17 @@ impl BrdfJob {
             });
         }
         let mut plan = self.plan();
+        if self.precision == Precision::Fast {
+            match self.run_fast(cancel, &mut values, &mut plan) {
+                Ok(output) => {
+                    return output.map(|()| {
+                        plan.compute_ms = started.elapsed().as_secs_f64() * 1e3;
+                        BrdfOutput { values, plan }
+                    })
+                }
+                Err(note) => plan.precision_note = Some(note),
+            }
+        }
         if let Some(output) = self.run_batched(cancel, &mut values, &mut plan) {
             return output.map(|()| {
                 plan.compute_ms = started.elapsed().as_secs_f64() * 1e3;

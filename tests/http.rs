@@ -658,8 +658,8 @@ async fn bad_inputs_get_clear_4xx_errors_and_the_server_stays_healthy() {
             Some("tolerance"),
         ),
         (
-            "precision fast",
-            with("/precision", json!("fast")),
+            "precision typo",
+            with("/precision", json!("fastest")),
             422,
             "invalid_parameter",
             Some("precision"),

@@ -2,13 +2,16 @@
 //! and 90°, m from 1e-4 to 5, κ = 0 with total internal reflection, n_v up
 //! to 3, both model variants, isotropic and brushed roughness. Each case
 //! must be finite and non-negative, F must lie in [0, 1], the BRDF must be
-//! reciprocal, and the physical model's directional albedo must not exceed 1.
+//! reciprocal, `precision: "fast"` must keep its promise against exact, and
+//! the physical model's directional albedo must not exceed 1.
 //!
 //! 10⁴ cases per property in CI (32 albedos, each a 2-D quadrature); the
 //! ignored `long_run` repeats them with 10⁵ cases (10⁴ albedos):
 //! `cargo test --release --test properties -- --ignored` (about 3 minutes).
 
+use glint::model::fast::{FastScene, NEGLIGIBLE, REL_ERROR};
 use glint::model::fresnel::{fresnel, FresnelIndex};
+use glint::model::geometry::PairTable;
 use glint::model::{
     Direction, IndexSamples, Model, Pair, Roughness, SpectralTerms, Surface, Varnish, VarnishIndex,
 };
@@ -99,6 +102,8 @@ fn config() -> ProptestConfig {
         .unwrap_or(10_000);
     ProptestConfig {
         cases,
+        // ChaCha, the default generator, is most of an unoptimised run's time.
+        rng_algorithm: proptest::test_runner::RngAlgorithm::XorShift,
         ..ProptestConfig::default()
     }
 }
@@ -132,6 +137,62 @@ proptest! {
         prop_assert!(forward.is_finite() && backward.is_finite());
         let scale = forward.abs().max(backward.abs());
         prop_assert!((forward - backward).abs() <= 1e-9 * scale, "{} vs {}", forward, backward);
+    }
+}
+
+fn constant_varnish() -> impl Strategy<Value = Option<f64>> {
+    prop_oneof![
+        2 => Just(None),
+        1 => Just(Some(1.0)),
+        1 => Just(Some(3.0)),
+        3 => (1.0..3.0f64).prop_map(Some),
+    ]
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    /// `glint::model::fast`'s promise on a random request: every value within
+    /// REL_ERROR of exact, or of the request's largest for values below
+    /// NEGLIGIBLE of it.
+    #[test]
+    fn fast_is_within_its_bound_of_exact(
+        r in roughness(), n_v in constant_varnish(), model in model(),
+        nk in prop::collection::vec(index(), 1..4),
+        geometries in prop::collection::vec((angle(), angle(), azimuth()), 1..40),
+    ) {
+        let indices: Vec<FresnelIndex> = nk
+            .iter()
+            .map(|&(n, k)| FresnelIndex::relative(n, k, n_v.unwrap_or(1.0)))
+            .collect();
+        let scene = FastScene::new(&r, model, n_v, &indices);
+        let pairs: Vec<Pair> = geometries
+            .iter()
+            .map(|&(psi, theta, phi)| Pair::in_plane_deg(psi, theta, phi))
+            .collect();
+        let nl = indices.len();
+        let mut fast = vec![0.0; pairs.len() * nl];
+        scene.evaluate(&PairTable::new(&pairs), &mut fast);
+        let mut exact = vec![0.0; pairs.len() * nl];
+        for (p, row) in pairs.iter().zip(exact.chunks_mut(nl)) {
+            scene.exact_row(p, row);
+        }
+        // exact_row is the exact path's value.
+        let surface = Surface {
+            roughness: r,
+            varnish: n_v.map(|n| Varnish { index: VarnishIndex::Constant(n) }),
+            model,
+        };
+        prop_assert_eq!(exact[0], brdf(&pairs[0], &surface, nk[0]));
+        let largest = exact.iter().copied().fold(0.0, f64::max);
+        for (i, (&f, &e)) in fast.iter().zip(&exact).enumerate() {
+            prop_assert!(f.is_finite() && f >= 0.0, "value {}: {}", i, f);
+            let scale = if e >= NEGLIGIBLE * largest { e } else { largest };
+            prop_assert!(
+                (f - e).abs() <= REL_ERROR * scale,
+                "value {}: fast {:e}, exact {:e}, largest {:e}", i, f, e, largest
+            );
+        }
     }
 }
 
@@ -248,6 +309,7 @@ fn long_run() {
             "--exact",
             "fresnel_is_a_reflectance",
             "brdf_is_finite_non_negative_and_reciprocal",
+            "fast_is_within_its_bound_of_exact",
             "physical_model_reflects_at_most_what_it_receives",
         ])
         .status()

@@ -10,7 +10,14 @@
 //! values that are zero in exact arithmetic come out as zero or below
 //! 1e-25; never NaN. Within 1e-6 of a critical angle of total internal
 //! reflection, where F has a square-root branch point, 1e-6.
+//!
+//! `precision: "fast"` is held at the same points to its own promise
+//! (`glint::model::fast`): 2e-5 relative, or 2e-5 of the request's largest
+//! value for values below 1e-6 of it, each scene being one request.
 
+use glint::model::fast::{FastScene, NEGLIGIBLE, REL_ERROR};
+use glint::model::fresnel::FresnelIndex;
+use glint::model::geometry::PairTable;
 use glint::model::{
     IndexSamples, Model, Pair, Roughness, SpectralTerms, Surface, Varnish, VarnishIndex,
 };
@@ -375,4 +382,78 @@ fn exact_ninety_degrees_is_the_limit_of_the_approach() {
             }
         }
     }
+}
+
+#[test]
+fn fast_path_keeps_its_promise_at_adversarial_points() {
+    let geometries = geometries();
+    let pairs: Vec<Pair> = geometries
+        .iter()
+        .map(|&(psi, theta, phi)| Pair::in_plane_deg(psi, theta, phi))
+        .collect();
+    let table = PairTable::new(&pairs);
+    let mut checked = 0usize;
+    let mut worst = 0.0f64;
+    for &(m_par, m_perp, sigma) in &roughnesses() {
+        for &(n, k) in &materials() {
+            for n_v in [None, Some(1.0), Some(1.5), Some(3.0)] {
+                for model in [Model::Physical, Model::Paper] {
+                    let roughness = Roughness::anisotropic(m_par, m_perp, sigma);
+                    let index = FresnelIndex::relative(n, k, n_v.unwrap_or(1.0));
+                    let scene = FastScene::new(&roughness, model, n_v, &[index]);
+                    let mut fast = vec![0.0; pairs.len()];
+                    scene.evaluate(&table, &mut fast);
+                    let reference: Vec<f64> = geometries
+                        .iter()
+                        .map(|&(psi, theta, phi)| {
+                            let case = Case {
+                                psi,
+                                theta,
+                                phi,
+                                m_par,
+                                m_perp,
+                                sigma,
+                                n,
+                                k,
+                                n_v,
+                                model,
+                            };
+                            // The index-matched interface is zero exactly.
+                            if k == 0.0 && n == n_v.unwrap_or(1.0) {
+                                0.0
+                            } else {
+                                brdf_ref(&case).0.hi()
+                            }
+                        })
+                        .collect();
+                    let largest = reference.iter().copied().fold(0.0, f64::max);
+                    for (i, (&f, &e)) in fast.iter().zip(&reference).enumerate() {
+                        let label = format!(
+                            "{model:?} n_v={n_v:?} m=({m_par},{m_perp},{sigma}) N={n}+{k}i at {:?}",
+                            geometries[i]
+                        );
+                        assert!(f.is_finite() && f >= 0.0, "{label}: {f}");
+                        let scale = if e >= NEGLIGIBLE * largest {
+                            e
+                        } else {
+                            largest
+                        };
+                        if scale == 0.0 {
+                            assert!(f < 1e-25, "{label}: exact zero, got {f}");
+                            continue;
+                        }
+                        let err = (f - e).abs() / scale;
+                        assert!(
+                            err <= REL_ERROR,
+                            "{label}: fast {f:e}, reference {e:e}, largest {largest:e}"
+                        );
+                        worst = worst.max(err);
+                        checked += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert!(checked > 40_000, "{checked}");
+    eprintln!("{checked} fast values checked; worst error {worst:e} of the promise's scale");
 }

@@ -8,7 +8,7 @@ use serde_json::{Map, Value};
 
 use super::error::ApiError;
 use super::json::{choice, in_range, kind, number, numbers, Obj};
-use crate::engine::BrdfJob;
+use crate::engine::{BrdfJob, Precision};
 use crate::model::light::typical_evaluations;
 use crate::model::{
     ExtendedMethod, Geometry, IndexSamples, Light, Model, QuadratureLimits, Roughness,
@@ -106,6 +106,8 @@ pub struct Scene {
     pub light: Light,
     /// Relative tolerance of integrals.
     pub tolerance: f64,
+    /// `exact` or `fast`.
+    pub precision: Precision,
 }
 
 /// Keys of the scene object.
@@ -146,14 +148,10 @@ pub fn parse_scene(body: &Obj, db: &Database) -> Result<Scene, ApiError> {
                 "the relative tolerance must be between 1e-10 and 0.1 (default 1e-4)",
             )?,
         };
-    // Only the f64 reference path exists so far: "exact" (the default) is
-    // accepted, "fast" refused with a message that says so.
-    if body.opt_choice("precision", &["exact", "fast"])? == Some("fast") {
-        return Err(ApiError::invalid(
-            "precision",
-            "precision \"fast\" is not available yet (it arrives with the vectorised path); use \"exact\" (the default, f64)",
-        ));
-    }
+    let precision = match body.opt_choice("precision", &["exact", "fast"])? {
+        Some("fast") => Precision::Fast,
+        _ => Precision::Exact,
+    };
     Ok(Scene {
         material,
         surface: Surface {
@@ -163,6 +161,7 @@ pub fn parse_scene(body: &Obj, db: &Database) -> Result<Scene, ApiError> {
         },
         light,
         tolerance,
+        precision,
     })
 }
 
@@ -811,6 +810,7 @@ pub fn build_job(
             limits: limits.quadrature,
             terms: SpectralTerms::new(&index, scene.surface.varnish.as_ref()),
             geometries,
+            precision: scene.precision,
         },
         varnish_specular,
     })

@@ -90,7 +90,8 @@ pub struct Scratch {
 /// below [`NEGLIGIBLE`] of the largest, in which case the fast values
 /// (between 0 and `upper`) are within [`REL_ERROR`] of the largest.
 pub fn needs_exact(upper: f64, largest_lower: f64) -> bool {
-    !(upper <= NEGLIGIBLE * largest_lower)
+    // NaN never occurs (`upper` is finite or ∞) but would count as needed.
+    upper.is_nan() || upper > NEGLIGIBLE * largest_lower
 }
 
 impl FastScene {
@@ -128,7 +129,12 @@ impl FastScene {
 
     /// The highest series degree in use (0 if none).
     pub fn max_degree(&self) -> usize {
-        self.fits.iter().flatten().map(|f| f.degree()).max().unwrap_or(0)
+        self.fits
+            .iter()
+            .flatten()
+            .map(|f| f.degree())
+            .max()
+            .unwrap_or(0)
     }
 
     /// The BRDF of every pair at every wavelength into `out` (row-major,
@@ -160,7 +166,9 @@ impl FastScene {
                 Some(fit) => {
                     fresnel_dispatch(fit, &lobes.cos_chi, &lobes.scale, column);
                     if nl == 1 {
-                        out.iter_mut().zip(column.iter()).for_each(|(o, &v)| *o = v as f64);
+                        out.iter_mut()
+                            .zip(column.iter())
+                            .for_each(|(o, &v)| *o = v as f64);
                     } else {
                         for (i, &v) in column.iter().enumerate() {
                             out[i * nl + j] = v as f64;
@@ -414,7 +422,15 @@ fn exp_neg(x: f32) -> f32 {
     let k_bits = shifted.to_bits().wrapping_sub(SHIFTER.to_bits());
     let r = (k * LN_2_HI - x) + k * LN_2_LO;
     let mut p = 1.0 / 5040.0f32;
-    for c in [1.0 / 720.0, 1.0 / 120.0, 1.0 / 24.0, 1.0 / 6.0, 0.5, 1.0, 1.0] {
+    for c in [
+        1.0 / 720.0,
+        1.0 / 120.0,
+        1.0 / 24.0,
+        1.0 / 6.0,
+        0.5,
+        1.0,
+        1.0,
+    ] {
         p = p.mul_add(r, c);
     }
     // k ∈ [0, 126]: exponent field 127 − k ≥ 1, a normal number.
@@ -449,13 +465,7 @@ fn transmittance_over_cos(p: &LaneParams, c: f32) -> f32 {
 #[inline(always)]
 fn lane<const VARNISHED: bool, const PHYSICAL: bool>(
     p: &LaneParams,
-    a: f32,
-    b: f32,
-    t2: f32,
-    h_z: f32,
-    cos_l_air: f32,
-    cos_v_air: f32,
-    flag: f32,
+    [a, b, t2, h_z, cos_l_air, cos_v_air, flag]: [f32; 7],
 ) -> (f32, f32, f32) {
     let (cos_l, cos_v, h_z) = if VARNISHED {
         let refract = |c: f32| (c.mul_add(c, p.n_v2_minus_1).sqrt() * p.inv_n_v).min(1.0);
@@ -484,37 +494,27 @@ fn lane<const VARNISHED: bool, const PHYSICAL: bool>(
     };
     let d = exp_neg(x) * (sec2 * sec2) * d_factor;
     // G = min(1, k cos θ, k cos ψ) with k = 4h_z/|h|² (Eq. 18), and
-    // G/(cos ψ cos θ) = min(|h|² c_max, 4h_z cos ψ cos θ)/(cos ψ cos θ |h|² c_max)
-    // with c_max = max(cos ψ, cos θ): one division. Its denominator vanishes
-    // at 90° (the limit is left to the exact path: such lanes are flagged).
-    let four_h_z = 4.0 * h_z;
-    let cos_product = cos_l * cos_v;
-    let (geometric, denominator) = if PHYSICAL || !VARNISHED {
-        let c_max = cos_l.max(cos_v);
-        let norm2_c_max = norm2 * c_max;
-        let denominator = cos_product * norm2_c_max;
-        let g_ratio = norm2_c_max.min(four_h_z * cos_product) / denominator;
-        let geometric = if VARNISHED {
-            transmittance_over_cos(p, cos_l_air) * cos_l_air
+    // G/(cos ψ cos θ) = min(1/(cos ψ cos θ), k/max(cos ψ, cos θ)), finite at
+    // 90° (where 1/0 = ∞ leaves the limit k/max).
+    let k = 4.0 * h_z / select(valid, norm2, 1.0);
+    let g_ratio = || (1.0 / (cos_l * cos_v)).min(k / cos_l.max(cos_v));
+    let geometric = match (PHYSICAL, VARNISHED) {
+        (true, true) => {
+            transmittance_over_cos(p, cos_l_air)
+                * cos_l_air
                 * (transmittance_over_cos(p, cos_v_air) * cos_v_air)
-                * g_ratio
-        } else {
-            g_ratio
-        };
-        (geometric, denominator)
-    } else {
-        // Paper, varnished: (T_s/cos ψ)(T_i/cos θ) G with the air cosines.
-        let g = norm2.min(four_h_z * cos_v).min(four_h_z * cos_l) / norm2;
-        (
-            transmittance_over_cos(p, cos_l_air) * transmittance_over_cos(p, cos_v_air) * g,
-            norm2,
-        )
+                * g_ratio()
+        }
+        (true, false) | (false, false) => g_ratio(),
+        (false, true) => {
+            // Paper, varnished: (T_s/cos ψ)(T_i/cos θ) G with the air cosines.
+            let g = 1.0f32.min(k * cos_v).min(k * cos_l);
+            transmittance_over_cos(p, cos_l_air) * transmittance_over_cos(p, cos_v_air) * g
+        }
     };
     let scale = select(valid, p.prefactor * d * geometric, 0.0);
     let cos_chi = (0.5 * norm2.sqrt()).min(1.0);
-    // A denominator near underflow loses the bound: not certified.
-    let unsafe_denominator = select(denominator >= 1e-30, 0.0, f32::INFINITY);
-    let beta = select(valid, p.c1.mul_add(x, p.c0) + unsafe_denominator, 0.0) + flag;
+    let beta = select(valid, p.c1.mul_add(x, p.c0), 0.0) + flag;
     (scale, cos_chi, beta)
 }
 
@@ -546,7 +546,11 @@ fn lobes_loop<const VARNISHED: bool, const PHYSICAL: bool>(
     for start in (0..n).step_by(RUN) {
         let len = RUN.min(n - start);
         let [xs, ys, zs] = pairs.h;
-        let (xs, ys, zs) = (&xs[start..][..len], &ys[start..][..len], &zs[start..][..len]);
+        let (xs, ys, zs) = (
+            &xs[start..][..len],
+            &ys[start..][..len],
+            &zs[start..][..len],
+        );
         let (ls, vs) = (
             &pairs.cos_light[start..][..len],
             &pairs.cos_view[start..][..len],
@@ -564,8 +568,8 @@ fn lobes_loop<const VARNISHED: bool, const PHYSICAL: bool>(
             &mut out.beta[start..][..len],
         );
         for i in 0..len {
-            let (s, c, e) =
-                lane::<VARNISHED, PHYSICAL>(p, a[i], b[i], t2[i], h_z[i], l[i], v[i], flag[i]);
+            let inputs = [a[i], b[i], t2[i], h_z[i], l[i], v[i], flag[i]];
+            let (s, c, e) = lane::<VARNISHED, PHYSICAL>(p, inputs);
             scale[i] = s;
             cos_chi[i] = c;
             beta[i] = e;
@@ -643,7 +647,12 @@ mod tests {
         let largest = exact.iter().copied().fold(0.0, f64::max);
         for (i, (&f, &e)) in fast.iter().zip(exact).enumerate() {
             assert!(f.is_finite() && f >= 0.0, "{what}: value {i} = {f}");
-            let allowed = REL_ERROR * if e >= NEGLIGIBLE * largest { e } else { largest };
+            let allowed = REL_ERROR
+                * if e >= NEGLIGIBLE * largest {
+                    e
+                } else {
+                    largest
+                };
             assert!(
                 (f - e).abs() <= allowed,
                 "{what}: value {i}: fast {f:e}, exact {e:e} (largest {largest:e})"

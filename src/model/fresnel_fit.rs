@@ -55,46 +55,43 @@ impl FresnelFit {
     /// The lowest-degree fit of F for `index` whose bound is at most
     /// [`MAX_REL_ERROR`], or `None` if even [`MAX_DEGREE`] does not reach it.
     pub fn new(index: FresnelIndex) -> Option<Self> {
+        let f: Vec<f64> = (0..=CHECK_POINTS)
+            .map(|j| fresnel(j as f64 / CHECK_POINTS as f64, index))
+            .collect();
+        // |c F′(c)| by differences of neighbouring check points (one-sided at
+        // the ends), with a margin of 1.25 for their O(h²) error.
         let checks: Vec<(f64, f64, f64)> = (0..=CHECK_POINTS)
             .map(|j| {
+                let (lo, hi) = (j.saturating_sub(1), (j + 1).min(CHECK_POINTS));
+                let slope = (f[hi] - f[lo]) * CHECK_POINTS as f64 / (hi - lo) as f64;
                 let c = j as f64 / CHECK_POINTS as f64;
-                let f = fresnel(c, index);
-                // |c F′(c)| by a central difference, one-sided at the ends.
-                let h = 1e-6;
-                let (lo, hi) = ((c - h).max(0.0), (c + h).min(1.0));
-                let slope = (fresnel(hi, index) - fresnel(lo, index)) / (hi - lo);
-                (c, f, (c * slope).abs())
+                (c, f[j], 1.25 * (c * slope).abs())
             })
             .collect();
         if checks.iter().any(|&(_, f, _)| f <= 1e-6) {
             return None; // F vanishes somewhere (near-lossless): relative bound meaningless
         }
-        DEGREES
+        // The degree-32 interpolant once; lower degrees are its truncations,
+        // starting from the lowest whose dropped tail is a small part of the
+        // budget, each accepted only if its full bound holds.
+        let full = chebyshev_interpolant(index);
+        let f_min = checks.iter().map(|c| c.1).fold(f64::INFINITY, f64::min);
+        let tail = |degree: usize| full[degree + 1..].iter().map(|a| a.abs()).sum::<f64>();
+        let first = DEGREES
             .iter()
-            .map(|&degree| Self::fit(index, degree, &checks))
+            .position(|&d| tail(d) <= 0.25 * MAX_REL_ERROR * f_min)
+            .unwrap_or(DEGREES.len() - 1);
+        DEGREES[first..]
+            .iter()
+            .map(|&degree| Self::truncated(&full, degree, &checks))
             .find(|fit| fit.rel_error_bound <= MAX_REL_ERROR)
     }
 
-    /// The degree-`degree` interpolant at the Chebyshev nodes and its bound.
-    fn fit(index: FresnelIndex, degree: usize, checks: &[(f64, f64, f64)]) -> Self {
-        use std::f64::consts::PI;
+    /// The series `full` truncated after `degree`, and its bound.
+    fn truncated(full: &[f64; MAX_DEGREE + 1], degree: usize, checks: &[(f64, f64, f64)]) -> Self {
         let nodes = degree + 1;
-        let values: Vec<f64> = (0..nodes)
-            .map(|j| {
-                let t = (PI * (j as f64 + 0.5) / nodes as f64).cos();
-                fresnel(0.5 * (t + 1.0), index)
-            })
-            .collect();
         let mut a = [0.0f64; MAX_DEGREE + 1];
-        for (k, a_k) in a.iter_mut().enumerate().take(nodes) {
-            let sum: f64 = values
-                .iter()
-                .enumerate()
-                .map(|(j, v)| v * (PI * k as f64 * (j as f64 + 0.5) / nodes as f64).cos())
-                .sum();
-            *a_k = 2.0 * sum / nodes as f64;
-        }
-        a[0] *= 0.5;
+        a[..nodes].copy_from_slice(&full[..nodes]);
         let mut coefficients = [0.0f32; MAX_DEGREE + 1];
         for (c32, c64) in coefficients.iter_mut().zip(a) {
             *c32 = c64 as f32;
@@ -103,11 +100,16 @@ impl FresnelFit {
         let mut truncation = 0.0f64;
         let mut rounding = 0.0f64;
         let mut sensitivity = 0.0f64;
-        for &(c, f, c_slope) in checks {
+        let series = clenshaw_at_checks(&a[..nodes]);
+        for (j, (&(c, f, c_slope), s)) in checks.iter().zip(series).enumerate() {
             let t = 2.0 * c - 1.0;
-            let (series, running) = clenshaw_with_bound(&a[..nodes], t);
-            truncation = truncation.max((series - f).abs() / f);
-            rounding = rounding.max((running + coefficient_rounding) / f);
+            truncation = truncation.max((s - f).abs() / f);
+            // The running bound is a smooth function of t (a weighted sum of
+            // |b_k(t)|, polynomials): every 4th point, with a margin of 1.25.
+            if j % 4 == 0 || j == checks.len() - 1 {
+                let running = 1.25 * clenshaw_rounding_bound(&a[..nodes], t);
+                rounding = rounding.max((running + coefficient_rounding) / f);
+            }
             // The caller's c has relative error COS_CHI_ULPS·u; t = 2c − 1
             // adds one rounding of |t|.
             let dc = COS_CHI_ULPS * F32_UNIT * c + 0.5 * F32_UNIT * t.abs();
@@ -142,10 +144,52 @@ impl FresnelFit {
     }
 }
 
-/// Σ a_k T_k(t) by Clenshaw in f64, and the bound on the f32 rounding of the
-/// same recurrence: Σ_k k · u(|a_k + 2t b_{k+1}| + |b_k|) for the two
-/// roundings of each step, plus those of the final step.
-fn clenshaw_with_bound(a: &[f64], t: f64) -> (f64, f64) {
+/// The coefficients a_0/2, a_1, …, a_32 of the degree-32 polynomial that
+/// interpolates F at the 33 Chebyshev nodes of [0, 1] (a discrete cosine
+/// transform, with T_k(t_j) by the three-term recurrence).
+fn chebyshev_interpolant(index: FresnelIndex) -> [f64; MAX_DEGREE + 1] {
+    use std::f64::consts::PI;
+    let nodes = MAX_DEGREE + 1;
+    let mut a = [0.0f64; MAX_DEGREE + 1];
+    for j in 0..nodes {
+        let t = (PI * (j as f64 + 0.5) / nodes as f64).cos();
+        let v = fresnel(0.5 * (t + 1.0), index);
+        let (mut t_prev, mut t_k) = (1.0, t);
+        a[0] += v;
+        for a_k in a.iter_mut().skip(1) {
+            *a_k += v * t_k;
+            (t_prev, t_k) = (t_k, 2.0 * t * t_k - t_prev);
+        }
+    }
+    for a_k in a.iter_mut() {
+        *a_k *= 2.0 / nodes as f64;
+    }
+    a[0] *= 0.5;
+    a
+}
+
+/// Σ a_k T_k(t) by Clenshaw in f64 at the check points t = 2j/CHECK_POINTS − 1,
+/// all points at once (the loop over points vectorises).
+fn clenshaw_at_checks(a: &[f64]) -> Vec<f64> {
+    let ts: Vec<f64> = (0..=CHECK_POINTS)
+        .map(|j| 2.0 * (j as f64 / CHECK_POINTS as f64) - 1.0)
+        .collect();
+    let (mut b1, mut b2) = (vec![0.0f64; ts.len()], vec![0.0f64; ts.len()]);
+    for &a_k in a[1..].iter().rev() {
+        for ((b1, b2), &t) in b1.iter_mut().zip(b2.iter_mut()).zip(&ts) {
+            (*b1, *b2) = (a_k + 2.0 * t * *b1 - *b2, *b1);
+        }
+    }
+    ts.iter()
+        .zip(b1.iter().zip(&b2))
+        .map(|(&t, (&b1, &b2))| a[0] + t * b1 - b2)
+        .collect()
+}
+
+/// The bound on the f32 rounding of Clenshaw's recurrence for Σ a_k T_k(t):
+/// Σ_k k · u(|a_k + 2t b_{k+1}| + |b_k|) for the two roundings of each step,
+/// plus those of the final step (the b_k from an f64 run).
+fn clenshaw_rounding_bound(a: &[f64], t: f64) -> f64 {
     let (mut b1, mut b2) = (0.0f64, 0.0f64);
     let mut bound = 0.0;
     for k in (1..a.len()).rev() {
@@ -155,9 +199,7 @@ fn clenshaw_with_bound(a: &[f64], t: f64) -> (f64, f64) {
         (b1, b2) = (b, b1);
     }
     let partial = a[0] + t * b1;
-    let s = partial - b2;
-    bound += F32_UNIT * (partial.abs() + s.abs());
-    (s, bound)
+    bound + F32_UNIT * (partial.abs() + (partial - b2).abs())
 }
 
 /// a0 + Σ_{k=1..D} a_k T_k(2c − 1) in f32 by Clenshaw's recurrence; D is a

@@ -1,0 +1,175 @@
+//! `precision: "fast"` over HTTP: the promise of `glint::model::fast`
+//! (relative error ≤ 2e-5 against `exact`, or ≤ 2e-5 of the request's
+//! largest value for values below 1e-6 of it) on requests large enough for
+//! the fast path, the plan that says what ran, float32 `.npy`, and the exact
+//! fallback where the fast path does not apply.
+
+use glint::api::{self, AppState, Limits};
+use glint::model::fast::{NEGLIGIBLE, REL_ERROR};
+use glint::spectral::Database;
+use serde_json::{json, Value};
+
+async fn start() -> String {
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let addr = listener.local_addr().unwrap();
+    let state = AppState::new(Database::embedded(), Limits::default());
+    tokio::spawn(api::serve(listener, state, std::future::pending()));
+    format!("http://{addr}")
+}
+
+async fn post(base: &str, body: &Value) -> Value {
+    let r = reqwest::Client::new()
+        .post(format!("{base}/v1/brdf"))
+        .body(body.to_string())
+        .send()
+        .await
+        .unwrap();
+    let status = r.status().as_u16();
+    let answer: Value = r.json().await.unwrap();
+    assert_eq!(status, 200, "{answer}");
+    answer
+}
+
+fn values(answer: &Value) -> Vec<f64> {
+    answer["results"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|r| {
+            r["brdf"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap())
+        })
+        .collect()
+}
+
+fn with_precision(body: &Value, precision: &str) -> Value {
+    let mut b = body.clone();
+    b["precision"] = json!(precision);
+    b
+}
+
+/// 91 × 91 = 8281 in-plane and out-of-plane geometries, grazing included.
+fn grid() -> Value {
+    json!({
+        "incidence_deg": {"start": 0, "stop": 90, "step": 1},
+        "observation_deg": {"start": 0, "stop": 90, "step": 1},
+        "azimuth_deg": {"start": 0, "stop": 180, "step": 180}
+    })
+}
+
+#[tokio::test]
+async fn fast_answers_are_within_the_promise_of_exact() {
+    let base = start().await;
+    let scenes = [
+        json!({"material": {"metal": "al"}, "roughness": {"m_parallel": 0.2, "m_perpendicular": 0.3, "stroke_azimuth_deg": 20}}),
+        json!({"material": {"metal": "au"}, "roughness": {"m": 0.05}, "varnish": {"index": 1.5}, "model": "paper"}),
+        json!({"material": {"metal": "cu"}, "roughness": {"m_parallel": 0.01, "m_perpendicular": 0.5}, "varnish": {"index": 1.3}}),
+        json!({"material": {"n": 0.2, "k": 3.0}, "roughness": {"m": 1.5}}),
+    ];
+    for scene in scenes {
+        let mut body = scene.clone();
+        body["geometry"] = grid();
+        body["wavelengths_nm"] = json!([420, 550, 680]);
+        let exact = post(&base, &body).await;
+        let fast = post(&base, &with_precision(&body, "fast")).await;
+        let plan = &fast["plan"];
+        assert_eq!(plan["precision"], "fast", "{scene}: {plan}");
+        assert_eq!(plan["fast"]["rel_error_bound"], REL_ERROR);
+        assert_eq!(plan["fast"]["negligible"], NEGLIGIBLE);
+        assert_eq!(exact["plan"]["precision"], "exact");
+        let (e, f) = (values(&exact), values(&fast));
+        assert_eq!(e.len(), f.len());
+        assert_eq!(e.len(), 2 * 91 * 91 * 3);
+        let largest = e.iter().copied().fold(0.0, f64::max);
+        let mut worst = 0.0f64;
+        for (i, (&e, &f)) in e.iter().zip(&f).enumerate() {
+            let scale = if e >= NEGLIGIBLE * largest {
+                e
+            } else {
+                largest
+            };
+            assert!(
+                (f - e).abs() <= REL_ERROR * scale,
+                "{scene}: value {i}: fast {f:e}, exact {e:e}"
+            );
+            if scale > 0.0 {
+                worst = worst.max((f - e).abs() / scale);
+            }
+        }
+        // Not trivially equal either: the lanes really are f32.
+        assert!(worst > 1e-9, "{scene}: worst {worst:e}");
+    }
+}
+
+#[tokio::test]
+async fn small_requests_and_integrals_run_exactly_and_say_why() {
+    let base = start().await;
+    let small = json!({
+        "material": {"metal": "al"}, "roughness": {"m": 0.2},
+        "geometry": {"incidence_deg": 30, "observation_deg": {"start": 0, "stop": 80, "step": 10}},
+        "wavelengths_nm": [550]
+    });
+    let exact = post(&base, &small).await;
+    let fast = post(&base, &with_precision(&small, "fast")).await;
+    assert_eq!(fast["plan"]["precision"], "exact");
+    assert!(fast["plan"]["precision_note"]
+        .as_str()
+        .unwrap()
+        .contains("4096 geometries"));
+    assert!(fast["plan"]["fast"].is_null());
+    // Exact values, printed in the shortest form that reads back as the
+    // same f32, as every "fast" answer is.
+    for (e, f) in values(&exact).iter().zip(values(&fast)) {
+        assert_eq!(f as f32, *e as f32);
+    }
+
+    let mut extended = small.clone();
+    extended["light"] = json!({"type": "extended", "incidence_range_deg": [28, 32]});
+    extended["geometry"] = grid();
+    extended["geometry"]["incidence_deg"] = json!(30);
+    let answer = post(&base, &with_precision(&extended, "fast")).await;
+    assert_eq!(answer["plan"]["precision"], "exact");
+    assert!(answer["plan"]["precision_note"]
+        .as_str()
+        .unwrap()
+        .contains("collimated"));
+}
+
+#[tokio::test]
+async fn fast_npy_is_float32_with_the_json_values() {
+    let base = start().await;
+    let body = json!({
+        "material": {"metal": "ag"}, "roughness": {"m": 0.1}, "precision": "fast",
+        "geometry": grid(), "wavelengths_nm": [450, 650]
+    });
+    let json_values = values(&post(&base, &body).await);
+    let r = reqwest::Client::new()
+        .post(format!("{base}/v1/brdf"))
+        .header("accept", "application/x-npy")
+        .body(body.to_string())
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 200);
+    let plan: Value = serde_json::from_str(r.headers()["x-glint-plan"].to_str().unwrap()).unwrap();
+    assert_eq!(plan["precision"], "fast");
+    let bytes = r.bytes().await.unwrap();
+    let header_len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+    let header = std::str::from_utf8(&bytes[10..10 + header_len]).unwrap();
+    assert!(header.contains("'descr': '<f4'"), "{header}");
+    assert!(
+        header.contains(&format!("'shape': ({}, 2)", 2 * 91 * 91)),
+        "{header}"
+    );
+    let data: Vec<f32> = bytes[10 + header_len..]
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
+        .collect();
+    assert_eq!(data.len(), json_values.len());
+    for (i, (&d, &j)) in data.iter().zip(&json_values).enumerate() {
+        assert_eq!(d, j as f32, "value {i}");
+    }
+}
