@@ -12,11 +12,10 @@ use serde_json::{json, Value};
 
 use crate::api::color::{color_response, Format};
 use crate::api::Limits;
-use crate::model::fast::{self, FastScene};
+use crate::model::fast::{self, FastPairs, FastScene};
 use crate::model::fresnel::FresnelIndex;
 use crate::model::{
-    batch, geometry::PairTable, Direction, IndexSamples, Model, Pair, Roughness, SpectralTerms,
-    Surface,
+    batch, Direction, IndexSamples, Model, Pair, Roughness, SpectralTerms, Surface,
 };
 use crate::spectral::Database;
 
@@ -120,18 +119,21 @@ fn fast_samples_per_s(pairs: &[Pair], duration: Duration) -> (f64, f64, usize) {
     let s = surface();
     let (n_v, indices) = terms.batch_parts().expect("bare metal");
     let scene = FastScene::new(&s.roughness, s.model, n_v, &indices);
-    // The lanes read structure-of-arrays (as the peer's do).
+    // The lanes read f32 structure-of-arrays (as the peer's do).
     let chunk = 4096;
-    let tables: Vec<PairTable> = pairs.chunks(chunk).map(PairTable::new).collect();
+    let lanes: Vec<FastPairs> = pairs.chunks(chunk).map(|p| scene.lanes(p)).collect();
     let rounds = rate(duration, || {
-        tables.par_iter().for_each(|table| {
-            let mut out = vec![0.0; table.len()];
-            scene.evaluate(table, &mut out);
-            std::hint::black_box(&out);
-        });
+        pairs
+            .par_chunks(chunk)
+            .zip(&lanes)
+            .for_each(|(block, lanes)| {
+                let mut out = vec![0.0; block.len()];
+                scene.evaluate(block, lanes, &mut out);
+                std::hint::black_box(&out);
+            });
     });
     let mut fast = vec![0.0; pairs.len()];
-    let recomputed = scene.evaluate(&PairTable::new(pairs), &mut fast);
+    let recomputed = scene.evaluate(pairs, &scene.lanes(pairs), &mut fast);
     let mut exact = vec![0.0; pairs.len()];
     batch::accumulate_one_wavelength(pairs, &s.roughness, s.model, n_v, indices[0], &mut exact);
     (

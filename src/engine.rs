@@ -11,9 +11,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::model::fast::{self, FastScene, Scratch};
+use crate::model::fast::{self, FastPairs, FastScene, Scratch};
 use crate::model::fresnel::accumulate_fresnel_batch;
-use crate::model::geometry::PairTable;
 use crate::model::light::{evaluate_until, lobe_width_deg};
 use crate::model::{batch, Pair};
 use crate::model::{Geometry, Light, LightReport, QuadratureLimits, SpectralTerms, Surface};
@@ -249,14 +248,17 @@ impl BrdfJob {
             .zip(upper.par_chunks_mut(fast::BLOCK))
             .zip(self.geometries.par_chunks(fast::BLOCK))
             .map_init(
-                || (Scratch::default(), PairTable::default()),
-                |(scratch, table), ((block, upper), geometries)| {
+                || (Scratch::default(), Vec::new(), FastPairs::default()),
+                |(scratch, pairs, lanes), ((block, upper), geometries)| {
                     if cancel.load(Ordering::Relaxed) {
                         return 0.0;
                     }
-                    table.clear();
-                    table.extend(geometries.iter().map(pair));
-                    scene.evaluate_block(table.slice(0..geometries.len()), block, upper, scratch)
+                    pairs.clear();
+                    pairs.extend(geometries.iter().map(pair));
+                    lanes.clear();
+                    scene.extend_lanes(lanes, pairs);
+                    let lanes = lanes.slice(0..pairs.len());
+                    scene.evaluate_block(pairs, lanes, block, upper, scratch)
                 },
             )
             .reduce(|| 0.0, f64::max);

@@ -11,7 +11,6 @@
 
 use glint::model::fast::{FastScene, NEGLIGIBLE, REL_ERROR};
 use glint::model::fresnel::{fresnel, FresnelIndex};
-use glint::model::geometry::PairTable;
 use glint::model::{
     Direction, IndexSamples, Model, Pair, Roughness, SpectralTerms, Surface, Varnish, VarnishIndex,
 };
@@ -172,7 +171,7 @@ proptest! {
             .collect();
         let nl = indices.len();
         let mut fast = vec![0.0; pairs.len() * nl];
-        scene.evaluate(&PairTable::new(&pairs), &mut fast);
+        scene.evaluate(&pairs, &scene.lanes(&pairs), &mut fast);
         let mut exact = vec![0.0; pairs.len() * nl];
         for (p, row) in pairs.iter().zip(exact.chunks_mut(nl)) {
             scene.exact_row(p, row);

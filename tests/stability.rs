@@ -17,7 +17,6 @@
 
 use glint::model::fast::{FastScene, NEGLIGIBLE, REL_ERROR};
 use glint::model::fresnel::FresnelIndex;
-use glint::model::geometry::PairTable;
 use glint::model::{
     IndexSamples, Model, Pair, Roughness, SpectralTerms, Surface, Varnish, VarnishIndex,
 };
@@ -391,7 +390,6 @@ fn fast_path_keeps_its_promise_at_adversarial_points() {
         .iter()
         .map(|&(psi, theta, phi)| Pair::in_plane_deg(psi, theta, phi))
         .collect();
-    let table = PairTable::new(&pairs);
     let mut checked = 0usize;
     let mut worst = 0.0f64;
     for &(m_par, m_perp, sigma) in &roughnesses() {
@@ -402,7 +400,7 @@ fn fast_path_keeps_its_promise_at_adversarial_points() {
                     let index = FresnelIndex::relative(n, k, n_v.unwrap_or(1.0));
                     let scene = FastScene::new(&roughness, model, n_v, &[index]);
                     let mut fast = vec![0.0; pairs.len()];
-                    scene.evaluate(&table, &mut fast);
+                    scene.evaluate(&pairs, &scene.lanes(&pairs), &mut fast);
                     let reference: Vec<f64> = geometries
                         .iter()
                         .map(|&(psi, theta, phi)| {

@@ -12,17 +12,18 @@
 //!
 //! # How it is kept
 //!
-//! The lobe (everything but F) is evaluated in f32 from inputs rounded once
-//! from the f64 [`Pair`] (the tangential half-vector components already
-//! rotated into the stroke frame and divided by m∥, m⊥ in f64). Counting
+//! The lobe (everything but F) is evaluated in f32 from the components of
+//! the f64 [`Pair`], rotated into the stroke frame in f64 and rounded once
+//! ([`FastPairs`]). Counting
 //! first-order roundings of u = 2⁻²⁴ through the operations below gives a
 //! relative bound β = (C₀ + C₁ x) u per lane, x being the Beckmann exponent
 //! (its relative error C₁u becomes an absolute error C₁u·x of the exponent):
 //!
 //! | scene     | C₀  | C₁ | where                                                                                 |
 //! |-----------|-----|----|---------------------------------------------------------------------------------------|
-//! | bare      | 48  | 10 | exp 3, sec⁴θ_h 19, D 25, G/(cos ψ cos θ) 8, products 3                                |
-//! | varnished | 112 | 18 | refraction 5 per cosine (h_z 11 after squaring), transmittances 2 × 10, and as above |
+//! | bare      | 64  | 10 | exp 4, sec⁴θ_h 19, D 25, G/(cos ψ cos θ) 17, products 3, margin                       |
+//! | varnished | 128 | 18 | refraction 5 per cosine (h_z 11 after squaring), transmittances 2 × 10, and as above |
+
 //!
 //! F adds its fit's bound ε_F (truncation, Clenshaw rounding and the
 //! sensitivity to cos χ's own error). A lane is *certified* when
@@ -39,7 +40,7 @@ use super::brdf::{lobe, Model};
 use super::distribution::Roughness;
 use super::fresnel::{accumulate_fresnel_batch, fresnel, FresnelIndex};
 use super::fresnel_fit::{clenshaw, FresnelFit, F32_UNIT, MAX_DEGREE};
-use super::geometry::{Pair, PairColumns, PairTable};
+use super::geometry::Pair;
 use super::{batch, fresnel_fit};
 
 /// The relative error `"fast"` promises (see the module documentation).
@@ -70,6 +71,71 @@ pub struct FastScene {
     n_v: Option<f64>,
     /// The largest ε_F of the fitted wavelengths.
     fit_bound: f64,
+}
+
+/// The lanes' input: pairs in the stroke frame of the roughness (h∥, h⊥,
+/// h_z, cos ψ, cos θ, the rotation done in f64), every component rounded
+/// once to f32, structure-of-arrays: 20 bytes a pair, each component
+/// contiguous so that a vector of them loads without transposition. Made
+/// by [`FastScene::lanes`] for that scene's roughness.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct FastPairs {
+    /// h∥, h⊥, h_z of h = L + E.
+    h: [Vec<f32>; 3],
+    cos_light: Vec<f32>,
+    cos_view: Vec<f32>,
+}
+
+impl FastPairs {
+    /// Removes every pair, keeping the allocations.
+    pub fn clear(&mut self) {
+        self.h.iter_mut().for_each(Vec::clear);
+        self.cos_light.clear();
+        self.cos_view.clear();
+    }
+
+    /// Number of pairs.
+    pub fn len(&self) -> usize {
+        self.cos_light.len()
+    }
+
+    /// True when empty.
+    pub fn is_empty(&self) -> bool {
+        self.cos_light.is_empty()
+    }
+
+    /// Pairs `range`, borrowed.
+    pub fn slice(&self, range: std::ops::Range<usize>) -> FastPairsSlice<'_> {
+        FastPairsSlice {
+            h: [
+                &self.h[0][range.clone()],
+                &self.h[1][range.clone()],
+                &self.h[2][range.clone()],
+            ],
+            cos_light: &self.cos_light[range.clone()],
+            cos_view: &self.cos_view[range],
+        }
+    }
+}
+
+/// A borrowed run of [`FastPairs`] (a block).
+#[derive(Debug, Clone, Copy)]
+pub struct FastPairsSlice<'a> {
+    h: [&'a [f32]; 3],
+    cos_light: &'a [f32],
+    cos_view: &'a [f32],
+}
+
+impl FastPairsSlice<'_> {
+    /// Number of pairs.
+    pub fn len(&self) -> usize {
+        self.cos_light.len()
+    }
+
+    /// True when empty.
+    pub fn is_empty(&self) -> bool {
+        self.cos_light.is_empty()
+    }
 }
 
 /// Geometries per block: the block's arrays (≈ 60 bytes a lane) stay in L1.
@@ -144,12 +210,14 @@ impl FastScene {
     /// the certified geometries.
     pub fn evaluate_block(
         &self,
-        pairs: PairColumns<'_>,
+        pairs: &[Pair],
+        lanes: FastPairsSlice<'_>,
         out: &mut [f64],
         upper: &mut [f64],
         scratch: &mut Scratch,
     ) -> f64 {
         let (n, nl) = (pairs.len(), self.indices.len());
+        debug_assert_eq!(lanes.len(), n);
         debug_assert_eq!(out.len(), n * nl);
         debug_assert_eq!(upper.len(), n);
         let Scratch {
@@ -158,7 +226,7 @@ impl FastScene {
             exact,
         } = scratch;
         lobes.resize(n);
-        lobes_dispatch(&self.params, pairs, lobes);
+        lobes_dispatch(&self.params, lanes, lobes);
         column.resize(n, 0.0);
         let mut exact_lobes = None;
         for (j, fit) in self.fits.iter().enumerate() {
@@ -178,8 +246,7 @@ impl FastScene {
                 None => {
                     // This wavelength exactly, through the f64 batch path.
                     let lobes = exact_lobes.get_or_insert_with(|| {
-                        let aos: Vec<Pair> = (0..n).map(|i| pairs.get(i)).collect();
-                        batch::lobes(&aos, &self.roughness, self.model, self.n_v)
+                        batch::lobes(pairs, &self.roughness, self.model, self.n_v)
                     });
                     exact.clear();
                     exact.resize(n, 0.0);
@@ -191,6 +258,26 @@ impl FastScene {
             }
         }
         certify_dispatch(self.fit_bound, nl, lobes, out, upper)
+    }
+
+    /// The lanes of `pairs` for this scene.
+    pub fn lanes(&self, pairs: &[Pair]) -> FastPairs {
+        let mut lanes = FastPairs::default();
+        self.extend_lanes(&mut lanes, pairs);
+        lanes
+    }
+
+    /// Appends the lanes of `pairs` to `lanes`.
+    pub fn extend_lanes(&self, lanes: &mut FastPairs, pairs: &[Pair]) {
+        let (c, s) = self.roughness.stroke_direction();
+        for p in pairs {
+            let [x, y, z] = p.h;
+            lanes.h[0].push((x * c + y * s) as f32);
+            lanes.h[1].push((y * c - x * s) as f32);
+            lanes.h[2].push(z as f32);
+            lanes.cos_light.push(p.cos_light as f32);
+            lanes.cos_view.push(p.cos_view as f32);
+        }
     }
 
     /// The exact values of one geometry (what `precision: "exact"` gives),
@@ -207,8 +294,9 @@ impl FastScene {
     /// All of `pairs` in one thread: blocks, then the exact recomputation
     /// of every uncertain geometry not provably negligible. Returns how many
     /// were recomputed. (The engine does the same across its pool.)
-    pub fn evaluate(&self, pairs: &PairTable, out: &mut [f64]) -> usize {
+    pub fn evaluate(&self, pairs: &[Pair], lanes: &FastPairs, out: &mut [f64]) -> usize {
         let (n, nl) = (pairs.len(), self.indices.len());
+        debug_assert_eq!(lanes.len(), n);
         let mut upper = vec![0.0; n];
         let mut scratch = Scratch::default();
         let mut largest_lower = 0.0f64;
@@ -217,13 +305,19 @@ impl FastScene {
             .zip(out.chunks_mut(BLOCK * nl))
             .zip(upper.chunks_mut(BLOCK))
         {
-            let block = pairs.slice(start..(start + BLOCK).min(n));
-            let lower = self.evaluate_block(block, values, upper, &mut scratch);
+            let end = (start + BLOCK).min(n);
+            let lower = self.evaluate_block(
+                &pairs[start..end],
+                lanes.slice(start..end),
+                values,
+                upper,
+                &mut scratch,
+            );
             largest_lower = largest_lower.max(lower);
         }
         let mut recomputed = 0;
         for_each_needing_exact(&upper, largest_lower, |i| {
-            self.exact_row(&pairs.get(i), &mut out[i * nl..][..nl]);
+            self.exact_row(&pairs[i], &mut out[i * nl..][..nl]);
             recomputed += 1;
         });
         recomputed
@@ -309,14 +403,12 @@ fn certify(fit_bound: f64, scale: f32, beta: f32, largest: f64) -> (f64, f64) {
 #[derive(Debug, Clone, Copy)]
 struct LaneParams {
     physical: bool,
-    cos_sigma: f64,
-    sin_sigma: f64,
     /// 1/(n_v m∥), 1/(n_v m⊥) (n_v = 1 bare): the tangential scale of the
-    /// exponent, applied in f64.
-    inv_m_par: f64,
-    inv_m_perp: f64,
-    /// 1/n_v² (1 bare), applied in f64 to the tangential |h|².
-    inv_n_v2: f64,
+    /// exponent.
+    inv_m_par: f32,
+    inv_m_perp: f32,
+    /// 1/n_v² (1 bare), for the tangential |h|².
+    inv_n_v2: f32,
     /// n_v > 1, or 0 for bare metal.
     n_v: f32,
     n_v2_minus_1: f32,
@@ -339,19 +431,17 @@ impl LaneParams {
         let physical = model == Model::Physical;
         let nv = n_v.unwrap_or(1.0);
         let (c0, c1) = if n_v.is_some() {
-            (112.0, 18.0)
+            (128.0, 18.0)
         } else {
-            (48.0, 10.0)
+            (64.0, 10.0)
         };
         let inv_m2_at_normal = cos_sigma * cos_sigma / (r.m_par * r.m_par)
             + sin_sigma * sin_sigma / (r.m_perp * r.m_perp);
         LaneParams {
             physical,
-            cos_sigma,
-            sin_sigma,
-            inv_m_par: 1.0 / (nv * r.m_par),
-            inv_m_perp: 1.0 / (nv * r.m_perp),
-            inv_n_v2: 1.0 / (nv * nv),
+            inv_m_par: (1.0 / (nv * r.m_par)) as f32,
+            inv_m_perp: (1.0 / (nv * r.m_perp)) as f32,
+            inv_n_v2: (1.0 / (nv * nv)) as f32,
             n_v: n_v.unwrap_or(0.0) as f32,
             n_v2_minus_1: ((nv - 1.0) * (nv + 1.0)) as f32,
             inv_n_v: (1.0 / nv) as f32,
@@ -367,27 +457,6 @@ impl LaneParams {
             c1: (c1 * F32_UNIT) as f32,
         }
     }
-}
-
-/// A lane's inputs in f32, each rounded once from its f64 value: the
-/// tangential half vector rotated into the stroke frame and divided by
-/// n_v m∥, n_v m⊥ (a, b), |h_t|²/n_v² (t2), h_z (bare metal; varnished lanes
-/// refract their own), cos ψ, cos θ, and a flag, ∞ when rounding to f32
-/// would change the case (h_z > 0 underflowing to 0), else 0, added to β.
-#[inline(always)]
-fn lane_inputs(p: &LaneParams, x: f64, y: f64, z: f64, l: f64, v: f64) -> [f32; 7] {
-    let h_par = x * p.cos_sigma + y * p.sin_sigma;
-    let h_perp = y * p.cos_sigma - x * p.sin_sigma;
-    let degenerate = ((z > 0.0) & (z < 1e-30)) | !(x.is_finite() & y.is_finite());
-    [
-        (h_par * p.inv_m_par) as f32,
-        (h_perp * p.inv_m_perp) as f32,
-        ((x * x + y * y) * p.inv_n_v2) as f32,
-        z as f32,
-        l as f32,
-        v as f32,
-        if degenerate { f32::INFINITY } else { 0.0 },
-    ]
 }
 
 /// λ-independent lane results: value = scale · F(cos χ), and β.
@@ -465,8 +534,11 @@ fn transmittance_over_cos(p: &LaneParams, c: f32) -> f32 {
 #[inline(always)]
 fn lane<const VARNISHED: bool, const PHYSICAL: bool>(
     p: &LaneParams,
-    [a, b, t2, h_z, cos_l_air, cos_v_air, flag]: [f32; 7],
+    [h_par, h_perp, h_z, cos_l_air, cos_v_air]: [f32; 5],
 ) -> (f32, f32, f32) {
+    // The tangential half vector in the stroke frame over n_v m∥, n_v m⊥.
+    let (a, b) = (h_par * p.inv_m_par, h_perp * p.inv_m_perp);
+    let t2 = h_par.mul_add(h_par, h_perp * h_perp) * p.inv_n_v2;
     let (cos_l, cos_v, h_z) = if VARNISHED {
         let refract = |c: f32| (c.mul_add(c, p.n_v2_minus_1).sqrt() * p.inv_n_v).min(1.0);
         let (l, v) = (refract(cos_l_air), refract(cos_v_air));
@@ -494,27 +566,33 @@ fn lane<const VARNISHED: bool, const PHYSICAL: bool>(
     };
     let d = exp_neg(x) * (sec2 * sec2) * d_factor;
     // G = min(1, k cos θ, k cos ψ) with k = 4h_z/|h|² (Eq. 18), and
-    // G/(cos ψ cos θ) = min(1/(cos ψ cos θ), k/max(cos ψ, cos θ)), finite at
-    // 90° (where 1/0 = ∞ leaves the limit k/max).
-    let k = 4.0 * h_z / select(valid, norm2, 1.0);
-    let g_ratio = || (1.0 / (cos_l * cos_v)).min(k / cos_l.max(cos_v));
-    let geometric = match (PHYSICAL, VARNISHED) {
-        (true, true) => {
+    // G/(cos ψ cos θ) = min(1/d₁, 4h_z/d₂) = min(d₂, 4h_z d₁)/(d₁ d₂) with
+    // d₁ = cos ψ cos θ, d₂ = |h|² max(cos ψ, cos θ): one division, the
+    // divider being what limits these lanes. d₁ is raised to 1e-18 so that the
+    // 90° limit 4h_z/d₂ comes out (1/d₁ > 1e18 exceeds 4h_z/d₂ ≤ 8/h_z² once
+    // h_z ≥ 1e-6; smaller h_z are flagged), and d₁ d₂ stays a normal f32.
+    let four_h_z = 4.0 * h_z;
+    let geometric = if PHYSICAL || !VARNISHED {
+        let d1 = (cos_l * cos_v).max(1e-18);
+        let d2 = norm2 * cos_l.max(cos_v);
+        let g_ratio = d2.min(four_h_z * d1) / (d1 * d2);
+        if VARNISHED {
             transmittance_over_cos(p, cos_l_air)
                 * cos_l_air
                 * (transmittance_over_cos(p, cos_v_air) * cos_v_air)
-                * g_ratio()
+                * g_ratio
+        } else {
+            g_ratio
         }
-        (true, false) | (false, false) => g_ratio(),
-        (false, true) => {
-            // Paper, varnished: (T_s/cos ψ)(T_i/cos θ) G with the air cosines.
-            let g = 1.0f32.min(k * cos_v).min(k * cos_l);
-            transmittance_over_cos(p, cos_l_air) * transmittance_over_cos(p, cos_v_air) * g
-        }
+    } else {
+        // Paper, varnished: (T_s/cos ψ)(T_i/cos θ) G with the air cosines.
+        let g = norm2.min(four_h_z * cos_v).min(four_h_z * cos_l) / select(valid, norm2, 1.0);
+        transmittance_over_cos(p, cos_l_air) * transmittance_over_cos(p, cos_v_air) * g
     };
+    let tiny_h_z = select(h_z >= 1e-6, 0.0, f32::INFINITY);
     let scale = select(valid, p.prefactor * d * geometric, 0.0);
     let cos_chi = (0.5 * norm2.sqrt()).min(1.0);
-    let beta = select(valid, p.c1.mul_add(x, p.c0), 0.0) + flag;
+    let beta = select(valid, p.c1.mul_add(x, p.c0) + tiny_h_z, 0.0);
     (scale, cos_chi, beta)
 }
 
@@ -523,57 +601,35 @@ fn lane<const VARNISHED: bool, const PHYSICAL: bool>(
     "x86_64+avx2+fma",
     "aarch64+neon"
 ))]
-fn lobes_dispatch<'a>(p: &LaneParams, pairs: PairColumns<'a>, out: &mut LaneLobes) {
+fn lobes_dispatch<'a>(p: &LaneParams, lanes: FastPairsSlice<'a>, out: &mut LaneLobes) {
     match (p.n_v > 1.0, p.physical) {
-        (true, true) => lobes_loop::<true, true>(p, pairs, out),
-        (true, false) => lobes_loop::<true, false>(p, pairs, out),
-        (false, true) => lobes_loop::<false, true>(p, pairs, out),
-        (false, false) => lobes_loop::<false, false>(p, pairs, out),
+        (true, true) => lobes_loop::<true, true>(p, lanes, out),
+        (true, false) => lobes_loop::<true, false>(p, lanes, out),
+        (false, true) => lobes_loop::<false, true>(p, lanes, out),
+        (false, false) => lobes_loop::<false, false>(p, lanes, out),
     }
 }
 
 #[inline(always)]
 fn lobes_loop<const VARNISHED: bool, const PHYSICAL: bool>(
     p: &LaneParams,
-    pairs: PairColumns<'_>,
+    lanes: FastPairsSlice<'_>,
     out: &mut LaneLobes,
 ) {
-    // Rounded inputs for a run of lanes, then the lanes: two loops, so that
-    // the second is all f32 and vectorises at the full f32 width.
-    const RUN: usize = 128;
-    let mut inputs = [[0.0f32; RUN]; 7];
-    let n = pairs.len();
-    for start in (0..n).step_by(RUN) {
-        let len = RUN.min(n - start);
-        let [xs, ys, zs] = pairs.h;
-        let (xs, ys, zs) = (
-            &xs[start..][..len],
-            &ys[start..][..len],
-            &zs[start..][..len],
-        );
-        let (ls, vs) = (
-            &pairs.cos_light[start..][..len],
-            &pairs.cos_view[start..][..len],
-        );
-        for i in 0..len {
-            let lane = lane_inputs(p, xs[i], ys[i], zs[i], ls[i], vs[i]);
-            for (column, value) in inputs.iter_mut().zip(lane) {
-                column[i] = value;
-            }
-        }
-        let [a, b, t2, h_z, l, v, flag] = &inputs;
-        let (scale, cos_chi, beta) = (
-            &mut out.scale[start..][..len],
-            &mut out.cos_chi[start..][..len],
-            &mut out.beta[start..][..len],
-        );
-        for i in 0..len {
-            let inputs = [a[i], b[i], t2[i], h_z[i], l[i], v[i], flag[i]];
-            let (s, c, e) = lane::<VARNISHED, PHYSICAL>(p, inputs);
-            scale[i] = s;
-            cos_chi[i] = c;
-            beta[i] = e;
-        }
+    let n = lanes.len();
+    let [xs, ys, zs] = lanes.h;
+    let (xs, ys, zs) = (&xs[..n], &ys[..n], &zs[..n]);
+    let (ls, vs) = (&lanes.cos_light[..n], &lanes.cos_view[..n]);
+    let (scale, cos_chi, beta) = (
+        &mut out.scale[..n],
+        &mut out.cos_chi[..n],
+        &mut out.beta[..n],
+    );
+    for i in 0..n {
+        let (s, c, e) = lane::<VARNISHED, PHYSICAL>(p, [xs[i], ys[i], zs[i], ls[i], vs[i]]);
+        scale[i] = s;
+        cos_chi[i] = c;
+        beta[i] = e;
     }
 }
 
@@ -685,7 +741,7 @@ mod tests {
                         let scene = FastScene::new(&r, model, n_v, &indices);
                         let nl = indices.len();
                         let mut fast = vec![0.0; ps.len() * nl];
-                        scene.evaluate(&PairTable::new(&ps), &mut fast);
+                        scene.evaluate(&ps, &scene.lanes(&ps), &mut fast);
                         let mut exact = vec![0.0; ps.len() * nl];
                         for (p, row) in ps.iter().zip(exact.chunks_mut(nl)) {
                             scene.exact_row(p, row);
