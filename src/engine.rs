@@ -240,7 +240,7 @@ impl BrdfJob {
         }
         let nl = indices.len();
         let scene = FastScene::new(&self.surface.roughness, self.surface.model, n_v, &indices);
-        let mut upper = vec![0.0; self.geometries.len()];
+        let mut upper = vec![0.0f32; self.geometries.len()];
         let pair =
             |g: &Geometry| Pair::in_plane_deg(g.incidence_deg, g.observation_deg, g.azimuth_deg);
         let largest_lower = values

@@ -155,9 +155,9 @@ pub struct Scratch {
 /// on the request's largest value: unless its exact values are provably
 /// below [`NEGLIGIBLE`] of the largest, in which case the fast values
 /// (between 0 and `upper`) are within [`REL_ERROR`] of the largest.
-pub fn needs_exact(upper: f64, largest_lower: f64) -> bool {
+pub fn needs_exact(upper: f32, largest_lower: f64) -> bool {
     // NaN never occurs (`upper` is finite or ∞) but would count as needed.
-    upper.is_nan() || upper > NEGLIGIBLE * largest_lower
+    upper.is_nan() || upper as f64 > NEGLIGIBLE * largest_lower
 }
 
 impl FastScene {
@@ -213,7 +213,7 @@ impl FastScene {
         pairs: &[Pair],
         lanes: FastPairsSlice<'_>,
         out: &mut [f64],
-        upper: &mut [f64],
+        upper: &mut [f32],
         scratch: &mut Scratch,
     ) -> f64 {
         let (n, nl) = (pairs.len(), self.indices.len());
@@ -226,13 +226,15 @@ impl FastScene {
             exact,
         } = scratch;
         lobes.resize(n);
-        lobes_dispatch(&self.params, lanes, lobes);
+        lobes_dispatch(&self.params, self.fit_bound, lanes, lobes, upper);
         column.resize(n, 0.0);
+        let mut largest_lower = 0.0f64;
         let mut exact_lobes = None;
         for (j, fit) in self.fits.iter().enumerate() {
             match fit {
                 Some(fit) => {
-                    fresnel_dispatch(fit, &lobes.cos_chi, &lobes.scale, column);
+                    let lower = fresnel_dispatch(fit, lobes, column);
+                    largest_lower = largest_lower.max(lower as f64);
                     if nl == 1 {
                         out.iter_mut()
                             .zip(column.iter())
@@ -253,11 +255,12 @@ impl FastScene {
                     accumulate_fresnel_batch(&lobes.cos_chi, self.indices[j], &lobes.scale, exact);
                     for (i, &v) in exact.iter().enumerate() {
                         out[i * nl + j] = v;
+                        largest_lower = largest_lower.max(v);
                     }
                 }
             }
         }
-        certify_dispatch(self.fit_bound, nl, lobes, out, upper)
+        largest_lower
     }
 
     /// The lanes of `pairs` for this scene.
@@ -297,7 +300,7 @@ impl FastScene {
     pub fn evaluate(&self, pairs: &[Pair], lanes: &FastPairs, out: &mut [f64]) -> usize {
         let (n, nl) = (pairs.len(), self.indices.len());
         debug_assert_eq!(lanes.len(), n);
-        let mut upper = vec![0.0; n];
+        let mut upper = vec![0.0f32; n];
         let mut scratch = Scratch::default();
         let mut largest_lower = 0.0f64;
         for ((start, values), upper) in (0..n)
@@ -326,7 +329,7 @@ impl FastScene {
 
 /// Calls `f(i)` for every `i` with [`needs_exact`]`(upper[i], largest_lower)`,
 /// scanning 64 at a time with a vectorisable test (the usual answer is none).
-pub fn for_each_needing_exact(upper: &[f64], largest_lower: f64, mut f: impl FnMut(usize)) {
+pub fn for_each_needing_exact(upper: &[f32], largest_lower: f64, mut f: impl FnMut(usize)) {
     for (c, chunk) in upper.chunks(64).enumerate() {
         if chunk
             .iter()
@@ -339,64 +342,6 @@ pub fn for_each_needing_exact(upper: &[f64], largest_lower: f64, mut f: impl FnM
             }
         }
     }
-}
-
-#[multiversion::multiversion(targets(
-    "x86_64+avx512f+avx512dq+avx512vl+avx2+fma",
-    "x86_64+avx2+fma",
-    "aarch64+neon"
-))]
-fn certify_dispatch(
-    fit_bound: f64,
-    nl: usize,
-    lobes: &LaneLobes,
-    out: &[f64],
-    upper: &mut [f64],
-) -> f64 {
-    // The largest lower bound as the largest bit pattern (the bounds are
-    // ≥ 0, whose bits order like the numbers): an integer maximum, which
-    // vectorises where a float one does not.
-    let mut largest_bits = 0u64;
-    let n = upper.len();
-    let (scale, beta) = (&lobes.scale[..n], &lobes.beta[..n]);
-    if nl == 1 {
-        let out = &out[..n];
-        for i in 0..n {
-            let (u, lower) = certify(fit_bound, scale[i], beta[i], out[i]);
-            upper[i] = u;
-            largest_bits = largest_bits.max(lower.to_bits());
-        }
-    } else {
-        for (i, row) in out.chunks_exact(nl).enumerate().take(n) {
-            let largest = row.iter().copied().fold(0.0, f64::max);
-            let (u, lower) = certify(fit_bound, scale[i], beta[i], largest);
-            upper[i] = u;
-            largest_bits = largest_bits.max(lower.to_bits());
-        }
-    }
-    f64::from_bits(largest_bits)
-}
-
-/// One geometry: (`upper`, its contribution to the lower bound of the
-/// largest value). Certified when β + ε_F ≤ [`LANE_BUDGET`] and the lobe is
-/// exactly zero or a normal f32 away from underflow; otherwise `upper`
-/// bounds the exact values (clamped exponents and underflow only
-/// overestimate) or is ∞ when nothing is known.
-#[inline(always)]
-fn certify(fit_bound: f64, scale: f32, beta: f32, largest: f64) -> (f64, f64) {
-    let bound = beta as f64 + fit_bound;
-    let normal = (scale == 0.0) | ((scale >= SMALLEST_CERTIFIED) & scale.is_finite());
-    let certified = normal & (bound <= LANE_BUDGET);
-    let known = scale.is_finite() & largest.is_finite() & !beta.is_nan();
-    let upper = select64(
-        known,
-        largest * (1.0 + bound.min(1.0)) + SMALLEST_CERTIFIED as f64,
-        f64::INFINITY,
-    );
-    (
-        select64(certified, 0.0, upper),
-        select64(certified, largest * (1.0 - LANE_BUDGET), 0.0),
-    )
 }
 
 /// Constants of a batch, in f32 where the lanes use them.
@@ -459,19 +404,21 @@ impl LaneParams {
     }
 }
 
-/// λ-independent lane results: value = scale · F(cos χ), and β.
+/// λ-independent lane results: value = scale · F(cos χ), and `weight`,
+/// 1 − [`LANE_BUDGET`] for a certified lane (its value times this is a
+/// lower bound on the exact one), 0 for the others.
 #[derive(Debug, Default)]
 struct LaneLobes {
     scale: Vec<f32>,
     cos_chi: Vec<f32>,
-    beta: Vec<f32>,
+    weight: Vec<f32>,
 }
 
 impl LaneLobes {
     fn resize(&mut self, n: usize) {
         self.scale.resize(n, 0.0);
         self.cos_chi.resize(n, 0.0);
-        self.beta.resize(n, 0.0);
+        self.weight.resize(n, 0.0);
     }
 }
 
@@ -504,12 +451,6 @@ fn exp_neg(x: f32) -> f32 {
     }
     // k ∈ [0, 126]: exponent field 127 − k ≥ 1, a normal number.
     p * f32::from_bits((127u32.wrapping_sub(k_bits)) << 23)
-}
-
-#[inline(always)]
-fn select64(condition: bool, yes: f64, no: f64) -> f64 {
-    let mask = (condition as u64).wrapping_neg();
-    f64::from_bits((yes.to_bits() & mask) | (no.to_bits() & !mask))
 }
 
 #[inline(always)]
@@ -601,35 +542,58 @@ fn lane<const VARNISHED: bool, const PHYSICAL: bool>(
     "x86_64+avx2+fma",
     "aarch64+neon"
 ))]
-fn lobes_dispatch<'a>(p: &LaneParams, lanes: FastPairsSlice<'a>, out: &mut LaneLobes) {
+fn lobes_dispatch<'a>(
+    p: &LaneParams,
+    fit_bound: f64,
+    lanes: FastPairsSlice<'a>,
+    out: &mut LaneLobes,
+    upper: &mut [f32],
+) {
     match (p.n_v > 1.0, p.physical) {
-        (true, true) => lobes_loop::<true, true>(p, lanes, out),
-        (true, false) => lobes_loop::<true, false>(p, lanes, out),
-        (false, true) => lobes_loop::<false, true>(p, lanes, out),
-        (false, false) => lobes_loop::<false, false>(p, lanes, out),
+        (true, true) => lobes_loop::<true, true>(p, fit_bound, lanes, out, upper),
+        (true, false) => lobes_loop::<true, false>(p, fit_bound, lanes, out, upper),
+        (false, true) => lobes_loop::<false, true>(p, fit_bound, lanes, out, upper),
+        (false, false) => lobes_loop::<false, false>(p, fit_bound, lanes, out, upper),
     }
 }
 
+/// The lanes, and their certification: a lane is certified when its bound
+/// β + ε_F is within [`LANE_BUDGET`] and its lobe is exactly zero or a
+/// normal f32 away from underflow. Otherwise `upper` bounds its exact
+/// values — scale·(1 + bound) since F ≤ 1; clamped exponents and underflow
+/// only overestimate — or is ∞ when nothing is known.
 #[inline(always)]
 fn lobes_loop<const VARNISHED: bool, const PHYSICAL: bool>(
     p: &LaneParams,
+    fit_bound: f64,
     lanes: FastPairsSlice<'_>,
     out: &mut LaneLobes,
+    upper: &mut [f32],
 ) {
+    // Rounded towards safety: the bound up, the budget down.
+    let fit_bound = (fit_bound * (1.0 + 1e-6)) as f32;
+    let budget = (LANE_BUDGET * (1.0 - 1e-6)) as f32;
     let n = lanes.len();
     let [xs, ys, zs] = lanes.h;
     let (xs, ys, zs) = (&xs[..n], &ys[..n], &zs[..n]);
     let (ls, vs) = (&lanes.cos_light[..n], &lanes.cos_view[..n]);
-    let (scale, cos_chi, beta) = (
+    let (scale, cos_chi, weight) = (
         &mut out.scale[..n],
         &mut out.cos_chi[..n],
-        &mut out.beta[..n],
+        &mut out.weight[..n],
     );
+    let upper = &mut upper[..n];
     for i in 0..n {
-        let (s, c, e) = lane::<VARNISHED, PHYSICAL>(p, [xs[i], ys[i], zs[i], ls[i], vs[i]]);
+        let (s, c, beta) = lane::<VARNISHED, PHYSICAL>(p, [xs[i], ys[i], zs[i], ls[i], vs[i]]);
+        let bound = beta + fit_bound;
+        let normal = (s == 0.0) | ((s >= SMALLEST_CERTIFIED) & s.is_finite());
+        let certified = normal & (bound <= budget);
+        let known = s.is_finite() & !bound.is_nan();
+        let above = s * (1.0 + bound.min(1.0)) * (1.0 + 1e-6) + SMALLEST_CERTIFIED;
         scale[i] = s;
         cos_chi[i] = c;
-        beta[i] = e;
+        weight[i] = select(certified, (1.0 - LANE_BUDGET) as f32, 0.0);
+        upper[i] = select(certified, 0.0, select(known, above, f32::INFINITY));
     }
 }
 
@@ -638,27 +602,37 @@ fn lobes_loop<const VARNISHED: bool, const PHYSICAL: bool>(
     "x86_64+avx2+fma",
     "aarch64+neon"
 ))]
-fn fresnel_dispatch(fit: &FresnelFit, cos_chi: &[f32], scale: &[f32], out: &mut [f32]) {
+fn fresnel_dispatch(fit: &FresnelFit, lobes: &LaneLobes, out: &mut [f32]) -> f32 {
     let a = fit.coefficients();
     match fit.degree() {
-        8 => fresnel_loop::<8>(a, cos_chi, scale, out),
-        12 => fresnel_loop::<12>(a, cos_chi, scale, out),
-        16 => fresnel_loop::<16>(a, cos_chi, scale, out),
-        24 => fresnel_loop::<24>(a, cos_chi, scale, out),
-        _ => fresnel_loop::<32>(a, cos_chi, scale, out),
+        8 => fresnel_loop::<8>(a, lobes, out),
+        12 => fresnel_loop::<12>(a, lobes, out),
+        16 => fresnel_loop::<16>(a, lobes, out),
+        24 => fresnel_loop::<24>(a, lobes, out),
+        _ => fresnel_loop::<32>(a, lobes, out),
     }
 }
 
+/// `out[i]` = scale · F_fit(cos χ); returns the largest lower bound
+/// (value · weight) over the certified lanes, as the largest bit pattern —
+/// the bounds are ≥ 0, whose bits order like the numbers, and an integer
+/// maximum vectorises where a float one does not.
 #[inline(always)]
 fn fresnel_loop<const D: usize>(
     a: &[f32; MAX_DEGREE + 1],
-    cos_chi: &[f32],
-    scale: &[f32],
+    lobes: &LaneLobes,
     out: &mut [f32],
-) {
-    for ((o, &c), &s) in out.iter_mut().zip(cos_chi).zip(scale) {
-        *o = s * clenshaw::<D>(a, c);
+) -> f32 {
+    let n = out.len();
+    let (cos_chi, scale, weight) = (&lobes.cos_chi[..n], &lobes.scale[..n], &lobes.weight[..n]);
+    let mut largest_bits = 0u32;
+    for i in 0..n {
+        let v = scale[i] * clenshaw::<D>(a, cos_chi[i]);
+        out[i] = v;
+        let lower = select(weight[i] > 0.0, v * weight[i], 0.0);
+        largest_bits = largest_bits.max(lower.to_bits());
     }
+    f32::from_bits(largest_bits)
 }
 
 // The fit module's degrees are the ones dispatched above.
