@@ -109,46 +109,49 @@ fn fresnel_at<const BLEND: bool>(facet: &FacetAngle, u0: f64, n_kappa: f64) -> f
     let u = u0 + c2;
     let two_nk = 2.0 * n_kappa;
     let r = (u * u + two_nk * two_nk).sqrt();
-    // The larger of a and b from the cancellation-free sum, the smaller as
-    // nκ divided by it (b = nκ/a when u ≥ 0, a = nκ/b when u < 0); large = 0
-    // only when nκ = 0, and then small = 0.
+    // The larger of a and b from the cancellation-free sum L = large; the
+    // smaller would be nκ/L. Instead of dividing, everything below is
+    // scaled by L (A = aL, B = bL, C = cL; R⊥ and R∥'s factor are ratios of
+    // forms of equal degree, so the scale cancels), which leaves one
+    // division for the whole of F — the divider is what bounds the loop over
+    // wavelengths. L = 0 only when nκ = 0 and u = 0, where a = b = 0 and the
+    // scale is 1.
     let large = (0.5 * (r + u.abs())).sqrt();
-    let has_large = large > 0.0;
-    let small = select::<BLEND>(
-        has_large,
-        n_kappa / select::<BLEND>(has_large, large, 1.0),
-        0.0,
-    );
+    let scale = select::<BLEND>(large > 0.0, large, 1.0);
+    let large2 = large * large;
     let u_positive = u >= 0.0;
-    let a = select::<BLEND>(u_positive, large, small);
-    let b = select::<BLEND>(u_positive, small, large);
-    let b2 = b * b;
-    let a_plus_c = a + c;
-    // a − c cancels when a ≈ c (n ≈ 1, κ ≈ 0): there use (a² − c²)/(a + c)
-    // with a² − c² = u0 + b². a = c = 0 only for a lossless interface at
-    // grazing incidence, where a − c = 0.
-    let has_sum = a_plus_c > 0.0;
-    let formula = select::<BLEND>(
-        has_sum,
-        (u0 + b2) / select::<BLEND>(has_sum, a_plus_c, 1.0),
-        0.0,
+    let big_a = select::<BLEND>(u_positive, large2, n_kappa);
+    let big_b = select::<BLEND>(u_positive, n_kappa, large2);
+    let big_c = c * scale;
+    let b2 = big_b * big_b;
+    let a_plus_c = big_a + big_c;
+    // A − C cancels when a ≈ c (n ≈ 1, κ ≈ 0): there (a² − c²)/(a + c) with
+    // a² − c² = u0 + b², i.e. A − C = (scale²·u0 + B²)/(A + C), kept as a
+    // numerator over (A + C)² so as not to divide.
+    let use_formula = big_a < 2.0 * big_c;
+    let formula = (scale * scale).mul_add(u0, b2);
+    let a_minus_c2 = select::<BLEND>(
+        use_formula,
+        formula * formula,
+        (big_a - big_c) * (big_a - big_c),
     );
-    let a_minus_c = select::<BLEND>(a >= 2.0 * c, a - c, formula);
-    let perp_num = a_minus_c * a_minus_c + b2;
+    let amc_den = select::<BLEND>(use_formula, a_plus_c * a_plus_c, 1.0);
+    let perp_num = b2.mul_add(amc_den, a_minus_c2);
     let perp_den = a_plus_c * a_plus_c + b2;
-    let ac = a * c;
+    let ac = big_a * c;
+    let ss = s * scale;
     let b2c2 = b2 * c2;
     // F = R⊥ (1 + R∥/R⊥)/2 with one division. par_den = 0 needs c = 1 and
     // a = 0 (normal incidence, zero real part), where R∥ = R⊥ (the factor
     // is 1); perp_den = 0 is the index-matched interface at 90°, which
     // reflects nothing.
-    let par_den = (ac + s) * (ac + s) + b2c2;
+    let par_den = (ac + ss) * (ac + ss) + b2c2;
     let has_par = par_den > 0.0;
-    let par_num = select::<BLEND>(has_par, (ac - s) * (ac - s) + b2c2, 1.0);
+    let par_num = select::<BLEND>(has_par, (ac - ss) * (ac - ss) + b2c2, 1.0);
     let par_den = select::<BLEND>(has_par, par_den, 1.0);
     let has_perp = perp_den > 0.0;
-    let f =
-        0.5 * perp_num * (par_den + par_num) / (select::<BLEND>(has_perp, perp_den, 1.0) * par_den);
+    let f = 0.5 * perp_num * (par_den + par_num)
+        / (amc_den * select::<BLEND>(has_perp, perp_den, 1.0) * par_den);
     let f = select::<BLEND>(has_perp, f, 0.0);
     debug_assert!((0.0..=1.0 + 1e-12).contains(&f), "F = {f} out of [0, 1]");
     f.min(1.0)
