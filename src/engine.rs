@@ -137,6 +137,9 @@ pub struct Cancelled;
 const BATCH_MAX_WAVELENGTHS: usize = 4;
 /// Geometries per block of the batch path.
 const BATCH_GEOMETRIES: usize = 512;
+/// Collimated jobs of at most this many samples (geometries × wavelengths,
+/// ≈ 50 µs) run on the calling thread.
+const SEQUENTIAL_MAX_SAMPLES: usize = 8192;
 /// Below this many geometries `"fast"` runs the exact path: fitting F costs
 /// about as much per wavelength as ~2000 exact evaluations (BENCHMARKS.md),
 /// which fewer geometries do not earn back.
@@ -172,6 +175,16 @@ impl BrdfJob {
         }
     }
 
+    /// Whether the job is too small to share: handing it to the pool costs
+    /// two thread wake-ups (tens of µs, most of a one-geometry colour
+    /// request), so it runs on the calling thread instead.
+    fn is_small(&self) -> bool {
+        match self.light {
+            Light::Collimated => self.geometries.len() * self.terms.len() <= SEQUENTIAL_MAX_SAMPLES,
+            _ => self.geometries.len() == 1,
+        }
+    }
+
     /// Collimated light at a few wavelengths with a constant (or no) varnish:
     /// geometries in blocks through the vectorised batch path
     /// ([`crate::model::batch`]), one wavelength at a time, since there are
@@ -187,27 +200,35 @@ impl BrdfJob {
             return None;
         }
         let (n_v, indices) = self.terms.batch_parts()?;
-        values
-            .par_chunks_mut(BATCH_GEOMETRIES * nl)
-            .zip(self.geometries.par_chunks(BATCH_GEOMETRIES))
-            .for_each(|(block, geometries)| {
-                if cancel.load(Ordering::Relaxed) {
-                    return;
+        let block = |(block, geometries): (&mut [f64], &[Geometry])| {
+            if cancel.load(Ordering::Relaxed) {
+                return;
+            }
+            let pairs: Vec<Pair> = geometries
+                .iter()
+                .map(|g| Pair::in_plane_deg(g.incidence_deg, g.observation_deg, g.azimuth_deg))
+                .collect();
+            let lobes = batch::lobes(&pairs, &self.surface.roughness, self.surface.model, n_v);
+            let mut column = vec![0.0; pairs.len()];
+            for (j, index) in indices.iter().enumerate() {
+                column.iter_mut().for_each(|v| *v = 0.0);
+                accumulate_fresnel_batch(&lobes.cos_chi, *index, &lobes.scale, &mut column);
+                for (i, v) in column.iter().enumerate() {
+                    block[i * nl + j] = *v;
                 }
-                let pairs: Vec<Pair> = geometries
-                    .iter()
-                    .map(|g| Pair::in_plane_deg(g.incidence_deg, g.observation_deg, g.azimuth_deg))
-                    .collect();
-                let lobes = batch::lobes(&pairs, &self.surface.roughness, self.surface.model, n_v);
-                let mut column = vec![0.0; pairs.len()];
-                for (j, index) in indices.iter().enumerate() {
-                    column.iter_mut().for_each(|v| *v = 0.0);
-                    accumulate_fresnel_batch(&lobes.cos_chi, *index, &lobes.scale, &mut column);
-                    for (i, v) in column.iter().enumerate() {
-                        block[i * nl + j] = *v;
-                    }
-                }
-            });
+            }
+        };
+        if self.is_small() {
+            values
+                .chunks_mut(BATCH_GEOMETRIES * nl)
+                .zip(self.geometries.chunks(BATCH_GEOMETRIES))
+                .for_each(block);
+        } else {
+            values
+                .par_chunks_mut(BATCH_GEOMETRIES * nl)
+                .zip(self.geometries.par_chunks(BATCH_GEOMETRIES))
+                .for_each(block);
+        }
         if cancel.load(Ordering::Relaxed) {
             return Some(Err(Cancelled));
         }
@@ -324,25 +345,34 @@ impl BrdfJob {
                 BrdfOutput { values, plan }
             });
         }
-        let reports: Vec<Option<LightReport>> = values
-            .par_chunks_mut(nl.max(1))
-            .zip(self.geometries.par_iter())
-            .map(|(row, geometry)| {
-                if cancel.load(Ordering::Relaxed) {
-                    return None;
-                }
-                Some(evaluate_until(
-                    &self.light,
-                    geometry,
-                    &self.surface,
-                    &self.terms,
-                    self.tolerance,
-                    &self.limits,
-                    cancel,
-                    row,
-                ))
-            })
-            .collect();
+        let row = |(row, geometry): (&mut [f64], &Geometry)| {
+            if cancel.load(Ordering::Relaxed) {
+                return None;
+            }
+            Some(evaluate_until(
+                &self.light,
+                geometry,
+                &self.surface,
+                &self.terms,
+                self.tolerance,
+                &self.limits,
+                cancel,
+                row,
+            ))
+        };
+        let reports: Vec<Option<LightReport>> = if self.is_small() {
+            values
+                .chunks_mut(nl)
+                .zip(&self.geometries)
+                .map(row)
+                .collect()
+        } else {
+            values
+                .par_chunks_mut(nl)
+                .zip(self.geometries.par_iter())
+                .map(row)
+                .collect()
+        };
         if cancel.load(Ordering::Relaxed) {
             return Err(Cancelled);
         }

@@ -66,7 +66,7 @@ struct Viewing {
 }
 
 /// What a standard illuminant's weights depend on (wavelengths by their bits).
-#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 struct WeightsKey {
     illuminant: &'static str,
     observer: &'static str,
@@ -74,14 +74,37 @@ struct WeightsKey {
     wavelengths: Vec<u64>,
 }
 
+impl std::hash::Hash for WeightsKey {
+    /// The names, the count, the ends and a folded sum of the wavelengths'
+    /// bits: a handful of words instead of SipHashing ~100 of them per
+    /// request (equality still compares every wavelength).
+    fn hash<H: std::hash::Hasher>(&self, state: &mut H) {
+        self.illuminant.hash(state);
+        self.observer.hash(state);
+        self.e308.hash(state);
+        self.wavelengths.len().hash(state);
+        self.wavelengths.first().hash(state);
+        self.wavelengths.last().hash(state);
+        let fold = self.wavelengths.iter().fold(0u64, |h, &w| {
+            (h.rotate_left(5) ^ w).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        });
+        fold.hash(state);
+    }
+}
+
 /// Weights and needed-wavelength masks of recent standard viewings: they
 /// depend only on the grid, illuminant, observer and method, and building
 /// them is a fifth of a one-geometry colour request. Bounded; cleared when
-/// full.
+/// full. Masks are keyed by the address of their weights, which the entry
+/// keeps alive (so it cannot be reused while the entry exists), and the
+/// tolerance.
 struct WeightsCache {
     weights: HashMap<WeightsKey, Arc<TristimulusWeights>>,
-    masks: HashMap<(WeightsKey, u64), Arc<Vec<bool>>>,
+    masks: HashMap<(usize, u64), CachedMask>,
 }
+
+/// A needed-wavelength mask with the weights it was made from.
+type CachedMask = (Arc<TristimulusWeights>, Arc<Vec<bool>>);
 
 const WEIGHTS_CACHE_ENTRIES: usize = 256;
 
@@ -99,15 +122,16 @@ impl Viewing {
     /// The wavelengths whose weights matter at `tolerance` (cached).
     fn needed(&self, tolerance: f64) -> Arc<Vec<bool>> {
         let compute = || Arc::new(self.weights.needed(0.1 * tolerance));
-        let Some(key) = &self.cache_key else {
+        if self.cache_key.is_none() {
             return compute();
-        };
-        let mask_key = (key.clone(), tolerance.to_bits());
-        if let Some(mask) = weights_cache()
-            .lock()
-            .ok()
-            .and_then(|c| c.masks.get(&mask_key).cloned())
-        {
+        }
+        let mask_key = (Arc::as_ptr(&self.weights) as usize, tolerance.to_bits());
+        if let Some(mask) = weights_cache().lock().ok().and_then(|c| {
+            c.masks
+                .get(&mask_key)
+                .filter(|(w, _)| Arc::ptr_eq(w, &self.weights))
+                .map(|(_, m)| m.clone())
+        }) {
             return mask;
         }
         let mask = compute();
@@ -115,7 +139,9 @@ impl Viewing {
             if cache.masks.len() >= WEIGHTS_CACHE_ENTRIES {
                 cache.masks.clear();
             }
-            cache.masks.insert(mask_key, mask.clone());
+            cache
+                .masks
+                .insert(mask_key, (self.weights.clone(), mask.clone()));
         }
         mask
     }
@@ -233,6 +259,14 @@ fn parse_viewing(obj: &Obj, limits: &Limits) -> Result<Viewing, ApiError> {
         weights,
         cache_key,
     })
+}
+
+/// A response body as JSON, into a buffer sized for a typical one-geometry
+/// answer (growing it by doubling copies it several times).
+fn json_bytes(body: &impl Serialize) -> Result<Vec<u8>, ApiError> {
+    let mut out = Vec::with_capacity(2048);
+    serde_json::to_writer(&mut out, body).map_err(|_| ApiError::internal())?;
+    Ok(out)
 }
 
 /// The colour of one geometry.
@@ -725,10 +759,7 @@ impl PreparedColor {
                     results: &results,
                     plan: ColorPlan::new(&plan, &skipped),
                 };
-                Ok((
-                    serde_json::to_vec(&body).map_err(|_| ApiError::internal())?,
-                    format,
-                ))
+                Ok((json_bytes(&body)?, format))
             }
             Format::Cgats => {
                 let mut fields = cgats_fields(&["INCIDENCE_DEG", "OBSERVATION_DEG", "AZIMUTH_DEG"]);
@@ -808,10 +839,7 @@ impl PreparedColor {
                         .collect(),
                     plan: ColorPlan::new(&plan, &skipped),
                 };
-                Ok((
-                    serde_json::to_vec(&body).map_err(|_| ApiError::internal())?,
-                    format,
-                ))
+                Ok((json_bytes(&body)?, format))
             }
             Format::Cgats => {
                 let fields = cgats_fields(&[

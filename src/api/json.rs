@@ -119,13 +119,14 @@ impl<'a> Obj<'a> {
 
     /// A required number.
     pub fn number(&self, key: &str, what: &str) -> Result<f64, ApiError> {
-        number(self.required(key, what)?, &self.field(key), what)
+        let v = self.required(key, what)?;
+        finite(v).ok_or_else(|| not_a_number(v, &self.field(key), what))
     }
 
     /// An optional number.
     pub fn opt_number(&self, key: &str, what: &str) -> Result<Option<f64>, ApiError> {
         self.get(key)
-            .map(|v| number(v, &self.field(key), what))
+            .map(|v| finite(v).ok_or_else(|| not_a_number(v, &self.field(key), what)))
             .transpose()
     }
 
@@ -138,7 +139,14 @@ impl<'a> Obj<'a> {
         let Some(v) = self.get(key) else {
             return Ok(None);
         };
-        choice(v, &self.field(key), allowed).map(Some)
+        // The path is built only for a message.
+        match v
+            .as_str()
+            .and_then(|s| allowed.iter().copied().find(|a| *a == s))
+        {
+            Some(a) => Ok(Some(a)),
+            None => choice(v, &self.field(key), allowed).map(Some),
+        }
     }
 
     /// A member object.
@@ -158,12 +166,18 @@ fn display(path: &str) -> String {
 
 /// A value that must be a number; `what` says what is allowed.
 pub fn number(v: &Value, path: &str, what: &str) -> Result<f64, ApiError> {
-    v.as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
-        ApiError::invalid(
-            path,
-            format!("{path} must be a number ({what}), not {}", kind(v)),
-        )
-    })
+    finite(v).ok_or_else(|| not_a_number(v, path, what))
+}
+
+fn finite(v: &Value) -> Option<f64> {
+    v.as_f64().filter(|x| x.is_finite())
+}
+
+fn not_a_number(v: &Value, path: &str, what: &str) -> ApiError {
+    ApiError::invalid(
+        path,
+        format!("{path} must be a number ({what}), not {}", kind(v)),
+    )
 }
 
 /// A value that must be one of `allowed`.
@@ -218,6 +232,6 @@ pub fn numbers(v: &Value, path: &str, what: &str) -> Result<Vec<f64>, ApiError> 
     })?;
     arr.iter()
         .enumerate()
-        .map(|(i, x)| number(x, &format!("{path}[{i}]"), what))
+        .map(|(i, x)| finite(x).ok_or_else(|| not_a_number(x, &format!("{path}[{i}]"), what)))
         .collect()
 }

@@ -162,14 +162,35 @@ impl MetalTable {
         Ok((lerp(&self.n), lerp(&self.kappa)))
     }
 
-    /// The table sampled on `wavelengths_nm`, once per request.
+    /// The table sampled on `wavelengths_nm`, once per request: equal to
+    /// [`Self::at`] at every wavelength, but walking the table along a grid
+    /// in ascending order instead of searching it per wavelength.
     pub fn sample(&self, wavelengths_nm: &[f64]) -> Result<IndexSamples, DataError> {
-        let mut n = Vec::with_capacity(wavelengths_nm.len());
-        let mut kappa = Vec::with_capacity(wavelengths_nm.len());
-        for &l in wavelengths_nm {
-            let (ni, ki) = self.at(l)?;
-            n.push(ni);
-            kappa.push(ki);
+        let [min_nm, max_nm] = self.range_nm();
+        let w = &self.wavelengths_nm;
+        let m = wavelengths_nm.len();
+        let (mut n, mut kappa) = (vec![0.0; m], vec![0.0; m]);
+        // Invariant before each step: i ≥ 1 and, unless restarting, w[i − 1] < λ.
+        let mut i = 1;
+        for (j, &l) in wavelengths_nm.iter().enumerate() {
+            if !(l >= min_nm && l <= max_nm) {
+                return Err(DataError::WavelengthOutOfRange {
+                    id: self.id.clone(),
+                    lambda_nm: l,
+                    min_nm,
+                    max_nm,
+                });
+            }
+            if w[i - 1] >= l {
+                // Not ascending (or at the first point): search.
+                i = w.partition_point(|&x| x < l).max(1);
+            }
+            while w[i] < l {
+                i += 1;
+            }
+            let t = (l - w[i - 1]) / (w[i] - w[i - 1]);
+            n[j] = self.n[i - 1] + t * (self.n[i] - self.n[i - 1]);
+            kappa[j] = self.kappa[i - 1] + t * (self.kappa[i] - self.kappa[i - 1]);
         }
         Ok(IndexSamples {
             wavelengths_nm: wavelengths_nm.to_vec(),
@@ -421,6 +442,35 @@ mod tests {
         assert!(fe.at(lo - 1e-9).is_err());
         let msg = fe.at(5000.0).unwrap_err().to_string();
         assert!(msg.contains("188") && msg.contains("1937"), "{msg}");
+    }
+
+    #[test]
+    fn sampling_a_grid_equals_interpolating_each_wavelength() {
+        // The walk of `sample` against the search of `at`, for grids in
+        // ascending order (tabulated points and ends included), descending
+        // and shuffled.
+        let db = Database::embedded();
+        for id in ["al", "ag-jiang", "fe"] {
+            let t = db.get(id).unwrap();
+            let [lo, hi] = t.range_nm();
+            let mut grid: Vec<f64> = (0..=400)
+                .map(|i| lo + (hi - lo) * i as f64 / 400.0)
+                .collect();
+            grid.extend_from_slice(&t.wavelengths_nm[..20]);
+            grid.sort_by(f64::total_cmp);
+            let mut descending = grid.clone();
+            descending.reverse();
+            let shuffled: Vec<f64> = (0..grid.len())
+                .map(|i| grid[(i * 7919) % grid.len()])
+                .collect();
+            for g in [grid, descending, shuffled] {
+                let s = t.sample(&g).unwrap();
+                for (j, &l) in g.iter().enumerate() {
+                    assert_eq!((s.n[j], s.kappa[j]), t.at(l).unwrap(), "{id} at {l}");
+                }
+            }
+            assert!(t.sample(&[lo, hi + 1.0]).is_err());
+        }
     }
 
     #[test]
