@@ -75,10 +75,7 @@ fn check_answer(result: Result<Vec<u8>, ApiError>, what: &str) -> Result<(), Tes
 fn run_all(body: &[u8]) -> Result<(), TestCaseError> {
     let (db, limits, cancel) = (db(), limits(), AtomicBool::new(false));
     check_answer(
-        brdf_answer(body, db, &limits, false, &cancel).map(|a| match a {
-            glint::api::response::BrdfAnswer::Json(j) => j,
-            glint::api::response::BrdfAnswer::Npy { body, .. } => body,
-        }),
+        brdf_answer(body, db, &limits, false, &cancel).map(|a| a.into_bytes()),
         "brdf",
     )?;
     check_answer(

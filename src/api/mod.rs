@@ -243,39 +243,48 @@ async fn brdf(
         response::brdf_answer(&bytes, &db, &limits, npy, cancel)
     })
     .await?;
-    Ok(match answer {
-        response::BrdfAnswer::Json(json) => {
-            ([(header::CONTENT_TYPE, "application/json")], json).into_response()
-        }
-        response::BrdfAnswer::Npy {
-            body,
-            wavelengths_nm,
-            plan,
-        } => {
-            let wavelengths = wavelengths_nm
-                .iter()
-                .map(f64::to_string)
-                .collect::<Vec<_>>()
-                .join(",");
-            let mut response =
-                ([(header::CONTENT_TYPE, "application/x-npy")], body).into_response();
-            let h = response.headers_mut();
-            // Numbers, and JSON with every non-ASCII character escaped: both
-            // are visible ASCII, which a header value always accepts.
-            for (name, value) in [
-                ("x-glint-wavelengths-nm", wavelengths),
-                ("x-glint-plan", ascii_json(&plan)),
-            ] {
-                match value.parse() {
-                    Ok(v) => {
-                        h.insert(name, v);
-                    }
-                    Err(e) => tracing::error!(cause = %e, name, "npy response header"),
-                }
+    let content_type = if answer.is_npy() {
+        "application/x-npy"
+    } else {
+        "application/json"
+    };
+    let extra_headers = answer.is_npy().then(|| {
+        let wavelengths = answer
+            .wavelengths_nm()
+            .iter()
+            .map(f64::to_string)
+            .collect::<Vec<_>>()
+            .join(",");
+        let plan = serde_json::to_string(answer.plan()).unwrap_or_default();
+        [
+            ("x-glint-wavelengths-nm", wavelengths),
+            ("x-glint-plan", ascii_json(&plan)),
+        ]
+    });
+    // Small answers in one piece (with a length); large ones streamed, each
+    // chunk serialised as the client takes it, so that the text of a scan
+    // is never built whole.
+    let body = if answer.is_small() {
+        Body::from(answer.into_bytes())
+    } else {
+        let chunks = answer
+            .into_chunks()
+            .map(|c| Ok::<_, std::convert::Infallible>(axum::body::Bytes::from(c)));
+        Body::from_stream(futures_util::stream::iter(chunks))
+    };
+    let mut response = ([(header::CONTENT_TYPE, content_type)], body).into_response();
+    let h = response.headers_mut();
+    // Numbers, and JSON with every non-ASCII character escaped: both are
+    // visible ASCII, which a header value always accepts.
+    for (name, value) in extra_headers.into_iter().flatten() {
+        match value.parse() {
+            Ok(v) => {
+                h.insert(name, v);
             }
-            response
+            Err(e) => tracing::error!(cause = %e, name, "npy response header"),
         }
-    })
+    }
+    Ok(response)
 }
 
 /// JSON text with every non-ASCII character as a `\\uXXXX` escape (still

@@ -9,15 +9,8 @@ use super::error::ApiError;
 use super::json::parse_body;
 use super::request::{parse_brdf, Limits};
 use crate::engine::{Plan, Precision};
+use crate::model::Geometry;
 use crate::spectral::{Database, MetalTable};
-
-#[derive(Serialize)]
-struct BrdfResponse<'a> {
-    wavelengths_nm: &'a [f64],
-    units: &'static str,
-    results: Vec<BrdfResult<'a>>,
-    plan: &'a Plan,
-}
 
 #[derive(Serialize)]
 struct BrdfResult<'a> {
@@ -51,21 +44,132 @@ impl Serialize for Values<'_> {
     }
 }
 
-/// A /v1/brdf answer in the format asked for.
+/// A computed `/v1/brdf` answer, serialised a run of rows at a time
+/// ([`BrdfDocument::into_chunks`]) so that a large scan is never held in
+/// memory twice — as numbers and again as their text.
 #[derive(Debug, Clone, PartialEq)]
-pub enum BrdfAnswer {
-    /// The JSON body of API.md.
-    Json(Vec<u8>),
-    /// A NumPy `.npy` array of shape (geometries, wavelengths), float64 in
-    /// request order, with the wavelengths and the plan for the headers.
-    Npy {
-        /// The .npy file.
-        body: Vec<u8>,
-        /// The wavelengths, nm.
-        wavelengths_nm: Vec<f64>,
-        /// The plan, as JSON.
-        plan: String,
-    },
+pub struct BrdfDocument {
+    wavelengths_nm: Vec<f64>,
+    geometries: Vec<Geometry>,
+    values: Vec<f64>,
+    varnish_specular: Option<Vec<f64>>,
+    plan: Plan,
+    /// f32 numbers (`precision: "fast"`).
+    single: bool,
+    /// `.npy` rather than JSON.
+    npy: bool,
+}
+
+/// Values per chunk of a streamed answer (≈ 150 kB of JSON, a fraction of a
+/// millisecond to format).
+const CHUNK_VALUES: usize = 8192;
+
+impl BrdfDocument {
+    /// True for a NumPy `.npy` answer: shape (geometries, wavelengths),
+    /// float64 (float32 for `"fast"`), with the wavelengths and the plan for
+    /// the headers.
+    pub fn is_npy(&self) -> bool {
+        self.npy
+    }
+
+    /// The wavelengths, nm.
+    pub fn wavelengths_nm(&self) -> &[f64] {
+        &self.wavelengths_nm
+    }
+
+    /// What was done.
+    pub fn plan(&self) -> &Plan {
+        &self.plan
+    }
+
+    /// True when the whole answer is one chunk.
+    pub fn is_small(&self) -> bool {
+        self.values.len() <= CHUNK_VALUES
+    }
+
+    /// The whole answer.
+    pub fn into_bytes(self) -> Vec<u8> {
+        self.into_chunks().flatten().collect()
+    }
+
+    /// The answer in chunks, each serialised when it is asked for: the JSON
+    /// (or `.npy`) head, runs of rows, the tail.
+    pub fn into_chunks(self) -> impl Iterator<Item = Vec<u8>> + Send + 'static {
+        let doc = std::sync::Arc::new(self);
+        let n = doc.geometries.len();
+        let rows = (CHUNK_VALUES / doc.wavelengths_nm.len().max(1)).max(1);
+        let (head, tail) = (doc.clone(), doc.clone());
+        std::iter::once_with(move || head.head())
+            .chain(
+                (0..n)
+                    .step_by(rows)
+                    .map(move |start| doc.rows(start..(start + rows).min(n))),
+            )
+            .chain(std::iter::once_with(move || tail.tail()))
+    }
+
+    fn head(&self) -> Vec<u8> {
+        if self.npy {
+            return npy_header(
+                [self.geometries.len(), self.wavelengths_nm.len()],
+                self.single,
+            );
+        }
+        let mut out = b"{\"wavelengths_nm\":".to_vec();
+        write_json(&mut out, &self.wavelengths_nm);
+        out.extend_from_slice(b",\"units\":\"1/sr\",\"results\":[");
+        out
+    }
+
+    fn rows(&self, range: std::ops::Range<usize>) -> Vec<u8> {
+        let nl = self.wavelengths_nm.len();
+        let values = &self.values[range.start * nl..range.end * nl];
+        if self.npy {
+            return npy_data(values, self.single);
+        }
+        let mut out = Vec::with_capacity(24 * values.len() + 96 * range.len());
+        for i in range {
+            if i > 0 {
+                out.push(b',');
+            }
+            let g = &self.geometries[i];
+            write_json(
+                &mut out,
+                &BrdfResult {
+                    incidence_deg: g.incidence_deg,
+                    observation_deg: g.observation_deg,
+                    azimuth_deg: g.azimuth_deg,
+                    brdf: Values {
+                        values: &self.values[i * nl..(i + 1) * nl],
+                        single: self.single,
+                    },
+                    varnish_specular: self
+                        .varnish_specular
+                        .as_ref()
+                        .map(|rs| &rs[i * nl..(i + 1) * nl]),
+                },
+            );
+        }
+        out
+    }
+
+    fn tail(&self) -> Vec<u8> {
+        if self.npy {
+            return Vec::new();
+        }
+        let mut out = b"],\"plan\":".to_vec();
+        write_json(&mut out, &self.plan);
+        out.push(b'}');
+        out
+    }
+}
+
+/// Appends `value` as JSON. Writing into a Vec cannot fail, and every value
+/// here (numbers, strings, the plan) serialises.
+fn write_json(out: &mut Vec<u8>, value: &impl Serialize) {
+    if let Err(e) = serde_json::to_writer(&mut *out, value) {
+        tracing::error!(cause = %e, "serialising a BRDF response");
+    }
 }
 
 /// Answers a /v1/brdf body with the JSON response bytes.
@@ -75,69 +179,33 @@ pub fn brdf_json(
     limits: &Limits,
     cancel: &AtomicBool,
 ) -> Result<Vec<u8>, ApiError> {
-    match brdf_answer(body, db, limits, false, cancel)? {
-        BrdfAnswer::Json(bytes) => Ok(bytes),
-        BrdfAnswer::Npy { .. } => unreachable!("JSON was asked for"),
-    }
+    brdf_answer(body, db, limits, false, cancel).map(BrdfDocument::into_bytes)
 }
 
-/// Answers a /v1/brdf body as JSON or, with `npy`, as a NumPy array.
+/// Parses, validates and evaluates a /v1/brdf body; the answer is
+/// serialised by the caller, at once or in chunks.
 pub fn brdf_answer(
     body: &[u8],
     db: &Database,
     limits: &Limits,
     npy: bool,
     cancel: &AtomicBool,
-) -> Result<BrdfAnswer, ApiError> {
+) -> Result<BrdfDocument, ApiError> {
     let map = parse_body(body)?;
     let request = parse_brdf(&map, db, limits)?;
-    let job = &request.job;
+    let job = request.job;
     let output = job
         .run(cancel)
         .map_err(|_| ApiError::timeout(limits.timeout_s))?;
-    let serialise_error = |e: serde_json::Error| {
-        tracing::error!(cause = %e, "serialising the BRDF response");
-        ApiError::internal()
-    };
-    let nl = job.terms.len();
-    if npy {
-        return Ok(BrdfAnswer::Npy {
-            body: npy_array(
-                &output.values,
-                [job.geometries.len(), nl],
-                job.precision == Precision::Fast,
-            ),
-            wavelengths_nm: job.terms.wavelengths_nm.clone(),
-            plan: serde_json::to_string(&output.plan).map_err(serialise_error)?,
-        });
-    }
-    let results = job
-        .geometries
-        .iter()
-        .enumerate()
-        .map(|(i, g)| BrdfResult {
-            incidence_deg: g.incidence_deg,
-            observation_deg: g.observation_deg,
-            azimuth_deg: g.azimuth_deg,
-            brdf: Values {
-                values: &output.values[i * nl..(i + 1) * nl],
-                single: job.precision == Precision::Fast,
-            },
-            varnish_specular: request
-                .varnish_specular
-                .as_ref()
-                .map(|rs| &rs[i * nl..(i + 1) * nl]),
-        })
-        .collect();
-    let response = BrdfResponse {
-        wavelengths_nm: &job.terms.wavelengths_nm,
-        units: "1/sr",
-        results,
-        plan: &output.plan,
-    };
-    serde_json::to_vec(&response)
-        .map(BrdfAnswer::Json)
-        .map_err(serialise_error)
+    Ok(BrdfDocument {
+        wavelengths_nm: job.terms.wavelengths_nm,
+        geometries: job.geometries,
+        values: output.values,
+        varnish_specular: request.varnish_specular,
+        plan: output.plan,
+        single: job.precision == Precision::Fast,
+        npy,
+    })
 }
 
 /// A C-order, little-endian array in NumPy's `.npy` format 1.0: the magic
@@ -146,6 +214,13 @@ pub fn brdf_answer(
 /// when `single` (API.md: float32 for `"fast"`).
 pub fn npy_array(values: &[f64], shape: [usize; 2], single: bool) -> Vec<u8> {
     debug_assert_eq!(values.len(), shape[0] * shape[1]);
+    let mut out = npy_header(shape, single);
+    out.extend(npy_data(values, single));
+    out
+}
+
+/// The `.npy` magic, version and header of [`npy_array`].
+fn npy_header(shape: [usize; 2], single: bool) -> Vec<u8> {
     let mut header = format!(
         "{{'descr': '{}', 'fortran_order': False, 'shape': ({}, {}), }}",
         if single { "<f4" } else { "<f8" },
@@ -156,19 +231,23 @@ pub fn npy_array(values: &[f64], shape: [usize; 2], single: bool) -> Vec<u8> {
         header.push(' ');
     }
     header.push('\n');
-    let width = if single { 4 } else { 8 };
-    let mut out = Vec::with_capacity(10 + header.len() + width * values.len());
+    let mut out = Vec::with_capacity(10 + header.len());
     out.extend_from_slice(b"\x93NUMPY\x01\x00");
     out.extend_from_slice(&(header.len() as u16).to_le_bytes());
     out.extend_from_slice(header.as_bytes());
-    for v in values {
-        if single {
-            out.extend_from_slice(&(*v as f32).to_le_bytes());
-        } else {
-            out.extend_from_slice(&v.to_le_bytes());
-        }
-    }
     out
+}
+
+/// Little-endian float64 (float32 when `single`) bytes of `values`.
+fn npy_data(values: &[f64], single: bool) -> Vec<u8> {
+    if single {
+        values
+            .iter()
+            .flat_map(|v| (*v as f32).to_le_bytes())
+            .collect()
+    } else {
+        values.iter().flat_map(|v| v.to_le_bytes()).collect()
+    }
 }
 
 /// The list entry of a metal (API.md §"GET /v1/metals").
@@ -210,6 +289,49 @@ mod tests {
         let data = &bytes[10 + header_len..];
         assert_eq!(data.len(), 48);
         assert_eq!(f64::from_le_bytes(data[40..48].try_into().unwrap()), 6.0);
+    }
+
+    fn scan(format_npy: bool) -> BrdfDocument {
+        let body = br#"{"material": {"metal": "cu"}, "roughness": {"m": 0.2},
+            "geometry": {"incidence_deg": {"start": 0, "stop": 90, "step": 1}, "observation_deg": {"start": 0, "stop": 90, "step": 1}},
+            "wavelengths_nm": [450, 550, 650]}"#;
+        let db = Database::embedded();
+        brdf_answer(
+            body,
+            &db,
+            &Limits::default(),
+            format_npy,
+            &AtomicBool::new(false),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn large_answers_come_in_chunks_that_join_into_the_document() {
+        for npy in [false, true] {
+            let doc = scan(npy);
+            assert!(!doc.is_small());
+            let values = doc.values.clone();
+            let chunks: Vec<Vec<u8>> = doc.clone().into_chunks().collect();
+            // Head, ⌈8281 rows / 2730 per chunk⌉ = 4 runs of rows, tail.
+            assert_eq!(chunks.len(), 6);
+            assert!(chunks
+                .iter()
+                .all(|c| c.len() <= 24 * CHUNK_VALUES + 96 * CHUNK_VALUES));
+            let joined: Vec<u8> = chunks.concat();
+            assert_eq!(joined, doc.into_bytes());
+            if npy {
+                // The header pads to a multiple of 64 bytes; then the data.
+                assert_eq!((joined.len() - 8 * values.len()) % 64, 0);
+                continue;
+            }
+            let parsed: serde_json::Value = serde_json::from_slice(&joined).unwrap();
+            let results = parsed["results"].as_array().unwrap();
+            assert_eq!(results.len(), 91 * 91);
+            assert_eq!(results[91]["incidence_deg"], 1.0);
+            assert_eq!(results[91]["brdf"][2].as_f64().unwrap(), values[91 * 3 + 2]);
+            assert_eq!(parsed["plan"]["geometries"], 91 * 91);
+        }
     }
 
     #[test]
