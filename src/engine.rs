@@ -13,6 +13,7 @@ use serde::Serialize;
 
 use crate::model::fast::{self, FastPairs, FastScene, Scratch};
 use crate::model::fresnel::accumulate_fresnel_batch;
+use crate::model::geometry::in_plane_pairs;
 use crate::model::light::{evaluate_until, lobe_width_deg};
 use crate::model::{batch, Pair};
 use crate::model::{Geometry, Light, LightReport, QuadratureLimits, SpectralTerms, Surface};
@@ -145,6 +146,21 @@ const SEQUENTIAL_MAX_SAMPLES: usize = 8192;
 /// which fewer geometries do not earn back.
 pub const FAST_MIN_GEOMETRIES: usize = 4096;
 
+/// The pairs of a block of geometries, by the vectorised
+/// [`crate::model::geometry::in_plane_pairs`].
+fn block_pairs(geometries: &[Geometry], pairs: &mut Vec<Pair>) {
+    let n = geometries.len();
+    let mut angles = vec![0.0; 3 * n];
+    let (psi, rest) = angles.split_at_mut(n);
+    let (theta, phi) = rest.split_at_mut(n);
+    for (i, g) in geometries.iter().enumerate() {
+        (psi[i], theta[i], phi[i]) = (g.incidence_deg, g.observation_deg, g.azimuth_deg);
+    }
+    pairs.clear();
+    pairs.resize(n, Pair::in_plane_deg(0.0, 0.0, 0.0));
+    in_plane_pairs(psi, theta, phi, pairs);
+}
+
 const SKIP_RULE: &str = "an integral is replaced by the central ray when the source's angular spread is below a quarter of the lobe width 2·m_min and the BRDF at the source's edges agrees with the central ray to half the tolerance at every wavelength";
 
 impl BrdfJob {
@@ -204,10 +220,8 @@ impl BrdfJob {
             if cancel.load(Ordering::Relaxed) {
                 return;
             }
-            let pairs: Vec<Pair> = geometries
-                .iter()
-                .map(|g| Pair::in_plane_deg(g.incidence_deg, g.observation_deg, g.azimuth_deg))
-                .collect();
+            let mut pairs = Vec::new();
+            block_pairs(geometries, &mut pairs);
             let lobes = batch::lobes(&pairs, &self.surface.roughness, self.surface.model, n_v);
             let mut column = vec![0.0; pairs.len()];
             for (j, index) in indices.iter().enumerate() {
@@ -274,8 +288,7 @@ impl BrdfJob {
                     if cancel.load(Ordering::Relaxed) {
                         return 0.0;
                     }
-                    pairs.clear();
-                    pairs.extend(geometries.iter().map(pair));
+                    block_pairs(geometries, pairs);
                     lanes.clear();
                     scene.extend_lanes(lanes, pairs);
                     let lanes = lanes.slice(0..pairs.len());

@@ -118,6 +118,28 @@ impl FastPairs {
     }
 }
 
+/// The stroke-frame rotation and the rounding to f32 of [`FastPairs`].
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512dq+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "aarch64+neon"
+))]
+fn round_lanes_dispatch((c, s): (f64, f64), pairs: &[Pair], out: [&mut [f32]; 5]) {
+    let n = pairs.len();
+    let [h_par, h_perp, h_z, cos_l, cos_v] = out;
+    let (h_par, h_perp, h_z) = (&mut h_par[..n], &mut h_perp[..n], &mut h_z[..n]);
+    let (cos_l, cos_v) = (&mut cos_l[..n], &mut cos_v[..n]);
+    for i in 0..n {
+        let p = &pairs[i];
+        let [x, y, z] = p.h;
+        h_par[i] = (x * c + y * s) as f32;
+        h_perp[i] = (y * c - x * s) as f32;
+        h_z[i] = z as f32;
+        cos_l[i] = p.cos_light as f32;
+        cos_v[i] = p.cos_view as f32;
+    }
+}
+
 /// A borrowed run of [`FastPairs`] (a block).
 #[derive(Debug, Clone, Copy)]
 pub struct FastPairsSlice<'a> {
@@ -273,14 +295,25 @@ impl FastScene {
     /// Appends the lanes of `pairs` to `lanes`.
     pub fn extend_lanes(&self, lanes: &mut FastPairs, pairs: &[Pair]) {
         let (c, s) = self.roughness.stroke_direction();
-        for p in pairs {
-            let [x, y, z] = p.h;
-            lanes.h[0].push((x * c + y * s) as f32);
-            lanes.h[1].push((y * c - x * s) as f32);
-            lanes.h[2].push(z as f32);
-            lanes.cos_light.push(p.cos_light as f32);
-            lanes.cos_view.push(p.cos_view as f32);
+        let start = lanes.len();
+        let end = start + pairs.len();
+        for v in lanes.h.iter_mut() {
+            v.resize(end, 0.0);
         }
+        lanes.cos_light.resize(end, 0.0);
+        lanes.cos_view.resize(end, 0.0);
+        let [h_par, h_perp, h_z] = &mut lanes.h;
+        round_lanes_dispatch(
+            (c, s),
+            pairs,
+            [
+                &mut h_par[start..],
+                &mut h_perp[start..],
+                &mut h_z[start..],
+                &mut lanes.cos_light[start..],
+                &mut lanes.cos_view[start..],
+            ],
+        );
     }
 
     /// The exact values of one geometry (what `precision: "exact"` gives),

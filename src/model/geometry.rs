@@ -199,6 +199,98 @@ impl Pair {
     }
 }
 
+/// sin and cos of an angle in degrees without branches, for the batch
+/// loops: x = 90°·q + r with |r| ≤ 45° (r exact: 90q is exact and so is the
+/// subtraction of two numbers within a factor of two), r in radians, sin and
+/// cos of r by their Taylor series to r¹⁵ and r¹⁶ (remainders below 1e-16
+/// relative on |r| ≤ π/4), the quadrant by selects. Like
+/// [`sin_cos_polar_deg`] and [`sin_cos_azimuth_deg`], exact at multiples of
+/// 90° and with full relative precision near each; zeros come out as +0.
+#[inline(always)]
+pub fn sin_cos_deg(x: f64) -> (f64, f64) {
+    // Round x/90° to the nearest integer with the 1.5·2⁵² trick; the
+    // integer's low bits are then those of the sum's mantissa.
+    const SHIFTER: f64 = 6_755_399_441_055_744.0;
+    let shifted = x * (1.0 / 90.0) + SHIFTER;
+    let q = shifted - SHIFTER;
+    let quadrant = shifted.to_bits();
+    let t = (x - 90.0 * q) * (std::f64::consts::PI / 180.0);
+    let t2 = t * t;
+    let mut sin: f64 = -1.0 / 1_307_674_368_000.0; // −1/15!
+    for c in [
+        1.0 / 6_227_020_800.0,
+        -1.0 / 39_916_800.0,
+        1.0 / 362_880.0,
+        -1.0 / 5_040.0,
+        1.0 / 120.0,
+        -1.0 / 6.0,
+    ] {
+        sin = sin.mul_add(t2, c);
+    }
+    let sin = (sin * t2).mul_add(t, t);
+    let mut cos: f64 = 1.0 / 20_922_789_888_000.0; // 1/16!
+    for c in [
+        -1.0 / 87_178_291_200.0,
+        1.0 / 479_001_600.0,
+        -1.0 / 3_628_800.0,
+        1.0 / 40_320.0,
+        -1.0 / 720.0,
+        1.0 / 24.0,
+        -0.5,
+        1.0,
+    ] {
+        cos = cos.mul_add(t2, c);
+    }
+    // Quadrants 0..3: (s, c), (c, −s), (−s, −c), (−c, s).
+    let odd = quadrant & 1 == 1;
+    let (s, c) = (if odd { cos } else { sin }, if odd { sin } else { cos });
+    let sin_sign = if quadrant & 2 == 2 { -1.0 } else { 1.0 };
+    let cos_sign = if quadrant.wrapping_add(1) & 2 == 2 {
+        -1.0
+    } else {
+        1.0
+    };
+    (s * sin_sign + 0.0, c * cos_sign + 0.0)
+}
+
+/// [`Pair::in_plane_deg`] for many geometries at once (ψ, θ, φ in degrees),
+/// vectorised with [`sin_cos_deg`]: the batch paths' geometry, a few ns a
+/// pair instead of the scalar version's six libm calls. Agrees with
+/// [`Pair::in_plane_deg`] to a few units in the last place.
+pub fn in_plane_pairs(psi_deg: &[f64], theta_deg: &[f64], phi_deg: &[f64], out: &mut [Pair]) {
+    in_plane_pairs_dispatch(psi_deg, theta_deg, phi_deg, out)
+}
+
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512dq+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "aarch64+neon"
+))]
+fn in_plane_pairs_dispatch(psi_deg: &[f64], theta_deg: &[f64], phi_deg: &[f64], out: &mut [Pair]) {
+    let n = out.len();
+    let (psi_deg, theta_deg, phi_deg) = (&psi_deg[..n], &theta_deg[..n], &phi_deg[..n]);
+    for i in 0..n {
+        let (psi, theta, phi) = (psi_deg[i], theta_deg[i], phi_deg[i]);
+        let cos_psi = sin_cos_deg(psi).1;
+        let (sin_theta, cos_theta) = sin_cos_deg(theta);
+        let sin_phi = sin_cos_deg(phi).0;
+        // φ reduced to [−180°, 180°] (exactly, as in reduce_azimuth_deg) so
+        // that φ/2 lies within ±90°; only sin²(φ/2) is used.
+        const SHIFTER: f64 = 6_755_399_441_055_744.0;
+        let turns = (phi * (1.0 / 360.0) + SHIFTER) - SHIFTER;
+        let half_phi = sin_cos_deg(0.5 * (phi - 360.0 * turns)).0;
+        let cos_half_sum = sin_cos_deg(0.5 * ((90.0 - theta) + (90.0 - psi))).0;
+        let sin_half_diff = sin_cos_deg(0.5 * (theta - psi)).0;
+        let h_x =
+            (-2.0 * sin_theta * half_phi).mul_add(half_phi, 2.0 * cos_half_sum * sin_half_diff);
+        out[i] = Pair {
+            h: [h_x, sin_theta * sin_phi, cos_psi + cos_theta],
+            cos_light: cos_psi,
+            cos_view: cos_theta,
+        };
+    }
+}
+
 /// cos χ_v of a direction of cosine `cos` refracted into index `n_v` ≥ 1.
 fn refract_cos(cos: f64, n_v: f64) -> f64 {
     (((n_v - 1.0) * (n_v + 1.0) + cos * cos).sqrt() / n_v).min(1.0)
@@ -259,6 +351,75 @@ impl HalfVector {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn branch_free_sin_cos_in_degrees_matches_the_scalar_helpers() {
+        // Exact at multiples of 90°, with +0 for the zeros.
+        for k in -8i32..=8 {
+            let (s, c) = sin_cos_deg(90.0 * k as f64);
+            let want = [(0.0, 1.0), (1.0, 0.0), (0.0, -1.0), (-1.0, 0.0)][k.rem_euclid(4) as usize];
+            assert_eq!((s, c), want, "{k} × 90°");
+            assert!(s.is_sign_positive() || s != 0.0);
+            assert!(c.is_sign_positive() || c != 0.0);
+        }
+        let close = |a: f64, b: f64| (a - b).abs() <= 4e-16 * a.abs().max(b.abs()).max(1e-300);
+        let mut x = -720.0;
+        while x <= 720.0 {
+            for offset in [0.0, 1e-9, -1e-9, 1e-6] {
+                let a = x + offset;
+                let (s, c) = sin_cos_deg(a);
+                let (s_ref, c_ref) = sin_cos_azimuth_deg(a);
+                assert!(
+                    close(s, s_ref) && close(c, c_ref),
+                    "{a}°: ({s}, {c}) vs ({s_ref}, {c_ref})"
+                );
+                if (0.0..=90.0).contains(&a) {
+                    let (sp, cp) = sin_cos_polar_deg(a);
+                    assert!(close(s, sp) && close(c, cp), "polar {a}°");
+                }
+            }
+            x += 0.37;
+        }
+    }
+
+    #[test]
+    fn batch_pairs_match_the_scalar_construction() {
+        let angles = [0.0, 1e-6, 10.0, 44.9, 45.0, 60.0, 89.0, 90.0 - 1e-6, 90.0];
+        let azimuths = [
+            0.0, 1e-7, -1e-7, 30.0, 90.0, 135.0, 180.0, -180.0, 270.0, 359.9, -540.0,
+        ];
+        let (mut psi, mut theta, mut phi) = (vec![], vec![], vec![]);
+        for &a in &angles {
+            for &b in &angles {
+                for &f in &azimuths {
+                    psi.push(a);
+                    theta.push(b);
+                    phi.push(f);
+                }
+            }
+        }
+        let mut out = vec![Pair::in_plane_deg(0.0, 0.0, 0.0); psi.len()];
+        in_plane_pairs(&psi, &theta, &phi, &mut out);
+        for i in 0..psi.len() {
+            let want = Pair::in_plane_deg(psi[i], theta[i], phi[i]);
+            let got = out[i];
+            // Relative, plus a rounding of the terms of h_x (of the size of
+            // |h|): its form is cancellation-free near the mirror direction,
+            // where h_x is small because the geometry is, but away from it a
+            // zero h_x (φ = ±90°) is a difference of two terms in both.
+            let scale = want.h.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            for (a, b) in got.h.iter().zip(want.h) {
+                let tol = 1e-15 * b.abs() + 4e-16 * scale;
+                assert!(
+                    (a - b).abs() <= tol.max(1e-300),
+                    "{:?}: {got:?} vs {want:?}",
+                    (psi[i], theta[i], phi[i])
+                );
+            }
+            assert!((got.cos_light - want.cos_light).abs() <= 4e-16 * want.cos_light);
+            assert!((got.cos_view - want.cos_view).abs() <= 4e-16 * want.cos_view);
+        }
+    }
 
     fn naive_h(psi: f64, theta: f64, phi: f64) -> [f64; 3] {
         let (psi, theta, phi) = (psi.to_radians(), theta.to_radians(), phi.to_radians());
