@@ -9,7 +9,10 @@ use std::sync::atomic::AtomicBool;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use glint::api::{app, AppState, Limits};
+use glint::model::fast::FastScene;
 use glint::model::fresnel::{fresnel, FresnelIndex};
+use glint::model::fresnel_fit::FresnelFit;
+use glint::model::geometry::in_plane_pairs;
 use glint::model::light::evaluate;
 use glint::model::{
     lobe, ExtendedMethod, Geometry, IndexSamples, Light, Model, Pair, QuadratureLimits, Roughness,
@@ -301,6 +304,50 @@ fn http_scan_bench(c: &mut Criterion) {
     g.finish();
 }
 
+/// `precision: "fast"` on the `glint bench` scene, per part: the f32 lanes
+/// with F's series (1 and 81 wavelengths), fitting F for one wavelength,
+/// and the vectorised pair construction both batch paths start from.
+fn fast_bench(c: &mut Criterion) {
+    let roughness = Roughness::anisotropic(0.2, 0.3, 0.0);
+    let pairs = geometries(4096);
+    let mut g = c.benchmark_group("fast");
+    for count in [1usize, 81] {
+        let indices: Vec<FresnelIndex> = (0..count)
+            .map(|i| FresnelIndex::new(0.2 + 0.001 * i as f64, 3.0))
+            .collect();
+        let scene = FastScene::new(&roughness, Model::Physical, None, &indices);
+        let lanes = scene.lanes(&pairs);
+        let mut out = vec![0.0; pairs.len() * count];
+        g.throughput(Throughput::Elements((pairs.len() * count) as u64));
+        g.bench_function(format!("lanes_{count}lambda"), |b| {
+            b.iter(|| black_box(scene.evaluate(&pairs, &lanes, &mut out)))
+        });
+    }
+    g.throughput(Throughput::Elements(1));
+    g.bench_function("fresnel_fit_one_wavelength", |b| {
+        b.iter(|| FresnelFit::new(black_box(FresnelIndex::new(0.2, 3.0))))
+    });
+    let n = 4096;
+    let angle = |i: usize, k: f64| (i as f64 * k) % 90.0;
+    let psi: Vec<f64> = (0..n).map(|i| angle(i, 0.37)).collect();
+    let theta: Vec<f64> = (0..n).map(|i| angle(i, 0.53)).collect();
+    let phi: Vec<f64> = (0..n).map(|i| (i as f64 * 0.71) % 360.0 - 180.0).collect();
+    let mut out = vec![Pair::in_plane_deg(0.0, 0.0, 0.0); n];
+    g.throughput(Throughput::Elements(n as u64));
+    g.bench_function("in_plane_pairs_vectorised", |b| {
+        b.iter(|| in_plane_pairs(&psi, &theta, &phi, black_box(&mut out)))
+    });
+    g.bench_function("in_plane_pairs_scalar", |b| {
+        b.iter(|| {
+            for i in 0..n {
+                out[i] = Pair::in_plane_deg(psi[i], theta[i], phi[i]);
+            }
+            black_box(&out);
+        })
+    });
+    g.finish();
+}
+
 criterion_group!(
     benches,
     fresnel_bench,
@@ -308,6 +355,7 @@ criterion_group!(
     brdf_bench,
     light_bench,
     skips_bench,
-    http_scan_bench
+    http_scan_bench,
+    fast_bench
 );
 criterion_main!(benches);

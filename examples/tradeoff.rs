@@ -7,14 +7,25 @@
 //! converged reference (tolerance 1e-11). The colour-grid knob (wavelength
 //! step, E308 weights) is swept by `examples/color_grid_sweep.rs`.
 //!
+//! `precision: "fast"` against `"exact"`, and the degree of its Chebyshev
+//! series for F (the "Fresnel tabulation resolution"), are timed on the
+//! `glint bench` scene (bare 0.2 + 3i, m∥ = 0.2, m⊥ = 0.3, 65 536 random
+//! directions, one wavelength, one thread) and their error measured as the
+//! fast promise measures it: relative, or relative to the largest value for
+//! values below 1e-6 of it. A forced low degree fails its bound, so the
+//! certification sends its lanes to the exact path: slower, never wrong.
+//!
 //! Run: `cargo run --release --example tradeoff` — prints a Markdown table and
 //! writes `docs/tradeoff.svg` (time against error, Pareto front marked).
 
 use std::time::Instant;
 
+use glint::bench::{promise_error, random_pairs};
+use glint::model::fast::FastScene;
+use glint::model::fresnel::FresnelIndex;
 use glint::model::light::evaluate;
 use glint::model::{
-    ExtendedMethod, Geometry, IndexSamples, Light, Model, QuadratureLimits, Roughness,
+    batch, ExtendedMethod, Geometry, IndexSamples, Light, Model, Pair, QuadratureLimits, Roughness,
     SpectralTerms, Surface, Varnish, VarnishIndex, Weighting,
 };
 
@@ -158,15 +169,22 @@ fn main() {
         max_rel_error: error(&shift, &exact),
     });
 
+    settings.extend(precision_settings());
+
     println!("| knob | setting | time per geometry | max rel. error vs converged | on the Pareto front |");
     println!("|---|---|---|---|---|");
     let front = pareto(&settings);
     for (i, s) in settings.iter().enumerate() {
+        let t = s.seconds_per_geometry;
         println!(
-            "| {} | {} | {:.2} µs | {:.1e} | {} |",
+            "| {} | {} | {} | {:.1e} | {} |",
             s.family,
             s.label,
-            s.seconds_per_geometry * 1e6,
+            if t < 1e-6 {
+                format!("{:.2} ns", t * 1e9)
+            } else {
+                format!("{:.2} µs", t * 1e6)
+            },
             s.max_rel_error,
             if front[i] { "yes" } else { "" }
         );
@@ -176,6 +194,68 @@ fn main() {
     std::fs::create_dir_all(path.parent().unwrap()).unwrap();
     std::fs::write(&path, svg).unwrap();
     eprintln!("wrote {}", path.display());
+}
+
+/// Seconds per call of `f`, over at least 0.3 s.
+fn seconds(mut f: impl FnMut()) -> f64 {
+    f();
+    let started = Instant::now();
+    let mut reps = 0;
+    while started.elapsed().as_secs_f64() < 0.3 {
+        f();
+        reps += 1;
+    }
+    started.elapsed().as_secs_f64() / reps as f64
+}
+
+/// Exact against fast, and fast at each forced series degree.
+fn precision_settings() -> Vec<Setting> {
+    let pairs: Vec<Pair> = random_pairs(1 << 16, 0x9E37_79B9_7F4A_7C15);
+    let roughness = Roughness::anisotropic(0.2, 0.3, 0.0);
+    let index = FresnelIndex::new(0.2, 3.0);
+    let per_geometry = 1.0 / pairs.len() as f64;
+    let mut exact = vec![0.0; pairs.len()];
+    let t_exact = seconds(|| {
+        exact.iter_mut().for_each(|v| *v = 0.0);
+        batch::accumulate_one_wavelength(
+            &pairs,
+            &roughness,
+            Model::Physical,
+            None,
+            index,
+            &mut exact,
+        );
+    });
+    let mut out = vec![Setting {
+        family: "precision (1 λ)",
+        label: "exact (f64)".into(),
+        seconds_per_geometry: t_exact * per_geometry,
+        max_rel_error: 0.0,
+    }];
+    let scenes = std::iter::once((
+        "fast, automatic degree".to_string(),
+        FastScene::new(&roughness, Model::Physical, None, &[index]),
+    ))
+    .chain(glint::model::fresnel_fit::DEGREES.iter().map(|&d| {
+        (
+            format!("fast, degree {d}"),
+            FastScene::with_fresnel_degree(&roughness, Model::Physical, None, &[index], d),
+        )
+    }));
+    for (label, scene) in scenes {
+        let lanes = scene.lanes(&pairs);
+        let mut fast = vec![0.0; pairs.len()];
+        let t = seconds(|| {
+            scene.evaluate(&pairs, &lanes, &mut fast);
+        });
+        out.push(Setting {
+            family: "precision (1 λ)",
+            label: format!("{label} (series degree {})", scene.max_degree()),
+            seconds_per_geometry: t * per_geometry,
+            max_rel_error: promise_error(&fast, &exact),
+        });
+    }
+    out
 }
 
 /// Per family, the settings no other setting of the family beats in both
@@ -216,7 +296,7 @@ fn plot(settings: &[Setting], front: &[bool]) -> String {
         .max(t0 + 1.0);
     let x = |v: f64| left + (v - e0) / (e1 - e0) * (w - left - right);
     let y = |v: f64| h - bottom - (v - t0) / (t1 - t0) * (h - top - bottom);
-    let colours = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd"];
+    let colours = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e"];
     let families: Vec<&str> = settings.iter().fold(Vec::new(), |mut acc, s| {
         if !acc.contains(&s.family) {
             acc.push(s.family);
@@ -224,7 +304,7 @@ fn plot(settings: &[Setting], front: &[bool]) -> String {
         acc
     });
     let mut out = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"{}\" y=\"22\" font-size=\"15\" text-anchor=\"middle\">Light integrals: run time against error (paper's cases)</text>\n",
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"{}\" y=\"22\" font-size=\"15\" text-anchor=\"middle\">Run time against error: light integrals (paper's cases), fast against exact</text>\n",
         (left + w - right) / 2.0
     );
     out += &format!(

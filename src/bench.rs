@@ -21,7 +21,7 @@ use crate::spectral::Database;
 
 /// Directions uniform in solid angle over the upper hemisphere, from a fixed
 /// xorshift sequence (reproducible, no dependency).
-fn random_pairs(count: usize, seed: u64) -> Vec<Pair> {
+pub fn random_pairs(count: usize, seed: u64) -> Vec<Pair> {
     let mut state = seed | 1;
     let mut next = move || {
         state ^= state << 13;

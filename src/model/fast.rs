@@ -192,8 +192,35 @@ impl FastScene {
         n_v: Option<f64>,
         indices: &[FresnelIndex],
     ) -> Self {
+        let fits = indices.iter().map(|&i| FresnelFit::new(i)).collect();
+        Self::with_fits(roughness, model, n_v, indices, fits)
+    }
+
+    /// [`Self::new`] with F's series of exactly `degree` at every wavelength,
+    /// whatever their bounds (which the certification then uses): for
+    /// studying the degree's trade-off (`examples/tradeoff.rs`).
+    pub fn with_fresnel_degree(
+        roughness: &Roughness,
+        model: Model,
+        n_v: Option<f64>,
+        indices: &[FresnelIndex],
+        degree: usize,
+    ) -> Self {
+        let fits = indices
+            .iter()
+            .map(|&i| FresnelFit::with_degree(i, degree))
+            .collect();
+        Self::with_fits(roughness, model, n_v, indices, fits)
+    }
+
+    fn with_fits(
+        roughness: &Roughness,
+        model: Model,
+        n_v: Option<f64>,
+        indices: &[FresnelIndex],
+        fits: Vec<Option<FresnelFit>>,
+    ) -> Self {
         let n_v = n_v.filter(|&n| n != 1.0);
-        let fits: Vec<Option<FresnelFit>> = indices.iter().map(|&i| FresnelFit::new(i)).collect();
         let fit_bound = fits
             .iter()
             .flatten()

@@ -55,22 +55,7 @@ impl FresnelFit {
     /// The lowest-degree fit of F for `index` whose bound is at most
     /// [`MAX_REL_ERROR`], or `None` if even [`MAX_DEGREE`] does not reach it.
     pub fn new(index: FresnelIndex) -> Option<Self> {
-        let f: Vec<f64> = (0..=CHECK_POINTS)
-            .map(|j| fresnel(j as f64 / CHECK_POINTS as f64, index))
-            .collect();
-        // |c F′(c)| by differences of neighbouring check points (one-sided at
-        // the ends), with a margin of 1.25 for their O(h²) error.
-        let checks: Vec<(f64, f64, f64)> = (0..=CHECK_POINTS)
-            .map(|j| {
-                let (lo, hi) = (j.saturating_sub(1), (j + 1).min(CHECK_POINTS));
-                let slope = (f[hi] - f[lo]) * CHECK_POINTS as f64 / (hi - lo) as f64;
-                let c = j as f64 / CHECK_POINTS as f64;
-                (c, f[j], 1.25 * (c * slope).abs())
-            })
-            .collect();
-        if checks.iter().any(|&(_, f, _)| f <= 1e-6) {
-            return None; // F vanishes somewhere (near-lossless): relative bound meaningless
-        }
+        let checks = checks(index)?;
         // The degree-32 interpolant once; lower degrees are its truncations,
         // starting from the lowest whose dropped tail is a small part of the
         // budget, each accepted only if its full bound holds.
@@ -85,6 +70,21 @@ impl FresnelFit {
             .iter()
             .map(|&degree| Self::truncated(&full, degree, &checks))
             .find(|fit| fit.rel_error_bound <= MAX_REL_ERROR)
+    }
+
+    /// The fit of exactly `degree` (one of [`DEGREES`]) whatever its bound —
+    /// for studying the degree's trade-off; `None` where F vanishes.
+    pub fn with_degree(index: FresnelIndex, degree: usize) -> Option<Self> {
+        assert!(
+            DEGREES.contains(&degree),
+            "degree {degree} is not one of {DEGREES:?}"
+        );
+        let checks = checks(index)?;
+        Some(Self::truncated(
+            &chebyshev_interpolant(index),
+            degree,
+            &checks,
+        ))
     }
 
     /// The series `full` truncated after `degree`, and its bound.
@@ -142,6 +142,26 @@ impl FresnelFit {
             _ => clenshaw::<32>(&self.coefficients, cos_chi),
         }
     }
+}
+
+/// The check points (c, F(c), |c F′(c)|) of a fit, or `None` when F comes
+/// within 1e-6 of zero (a near-lossless interface, where a relative bound
+/// means nothing).
+fn checks(index: FresnelIndex) -> Option<Vec<(f64, f64, f64)>> {
+    let f: Vec<f64> = (0..=CHECK_POINTS)
+        .map(|j| fresnel(j as f64 / CHECK_POINTS as f64, index))
+        .collect();
+    // |c F′(c)| by differences of neighbouring check points (one-sided at
+    // the ends), with a margin of 1.25 for their O(h²) error.
+    let checks: Vec<(f64, f64, f64)> = (0..=CHECK_POINTS)
+        .map(|j| {
+            let (lo, hi) = (j.saturating_sub(1), (j + 1).min(CHECK_POINTS));
+            let slope = (f[hi] - f[lo]) * CHECK_POINTS as f64 / (hi - lo) as f64;
+            let c = j as f64 / CHECK_POINTS as f64;
+            (c, f[j], 1.25 * (c * slope).abs())
+        })
+        .collect();
+    checks.iter().all(|&(_, f, _)| f > 1e-6).then_some(checks)
 }
 
 /// The coefficients a_0/2, a_1, …, a_32 of the degree-32 polynomial that
