@@ -184,11 +184,13 @@ paths:
 
         The body is read as JSON whatever its `Content-Type`. The response is
         `application/json`, or, with `?format=npy` or `Accept:
-        application/x-npy`, one NumPy `.npy` array (format 1.0, `<f8`,
-        C order) of shape (geometries, wavelengths) in request order, the
-        wavelengths in the header `X-Glint-Wavelengths-Nm` (comma-separated)
-        and the plan as JSON in `X-Glint-Plan`; `varnish_specular` is only in
-        the JSON form. `precision: "fast"` is refused with 422 for now.
+        application/x-npy`, one NumPy `.npy` array (format 1.0, `<f8`, or
+        `<f4` for `precision: "fast"`, C order) of shape (geometries,
+        wavelengths) in request order, the wavelengths in the header
+        `X-Glint-Wavelengths-Nm` (comma-separated) and the plan as JSON in
+        `X-Glint-Plan`; `varnish_specular` is only in the JSON form. Large
+        answers (more than 8192 values) are streamed in chunks as the
+        client reads them.
       requestBody:
         required: true
         content:
@@ -355,6 +357,7 @@ paths:
                   lobe_width_deg: 3.437746770784939
                   skip_rule: an integral is replaced by the central ray when the source's angular spread is below a quarter of the lobe width 2·m_min and the BRDF at the source's edges agrees with the central ray to half the tolerance at every wavelength
                   evaluation: per_geometry
+                  precision: exact
                   compute_ms: 0.26245
         '400':
           $ref: '#/components/responses/InvalidJson'
@@ -586,6 +589,7 @@ paths:
                   converged: true
                   lobe_width_deg: 11.459155902616466
                   evaluation: batch
+                  precision: exact
                   compute_ms: 0.554327
                   skipped_wavelengths_nm: [770.0, 780.0]
                   skipped_wavelengths_reason: their illuminant × observer weights change X, Y and Z by less than a tenth of the tolerance, relative to the white
@@ -737,6 +741,7 @@ paths:
                   converged: true
                   lobe_width_deg: 34.37746770784939
                   evaluation: per_geometry
+                  precision: exact
                   compute_ms: 0.236988
                   skipped_wavelengths_nm: [770.0, 780.0]
                   skipped_wavelengths_reason: their illuminant × observer weights change X, Y and Z by less than a tenth of the tolerance, relative to the white
@@ -1518,9 +1523,19 @@ components:
     Precision:
       type: string
       description: |
-        `exact` (default): the f64 reference path. `fast` is reserved for a
-        vectorised path and is currently refused with 422
-        `invalid_parameter` (field `precision`).
+        `exact` (default): the f64 reference path. `fast`: f32 lanes with F
+        as a per-wavelength Chebyshev series, **within 2e-5 relative of
+        `exact`** — values below 1e-6 of the request's largest are within
+        2e-5 of that largest instead. The bound is certified per value:
+        values whose own error bound is too loose are recomputed exactly
+        (`plan.fast.recomputed_geometries`), wavelengths whose F admits no
+        series within its bound are evaluated exactly
+        (`plan.fast.exact_wavelengths`). The fast path covers collimated
+        light with bare metal or a constant varnish and at least 4096
+        geometries; other requests run exactly and say why in
+        `plan.precision_note`. Either way a `fast` answer carries f32
+        numbers (the shortest decimal form of each f32 in JSON, `<f4` in
+        `.npy`).
       enum: [exact, fast]
       default: exact
 
@@ -1757,6 +1772,7 @@ components:
         - converged
         - lobe_width_deg
         - evaluation
+        - precision
         - compute_ms
       properties:
         model:
@@ -1822,11 +1838,43 @@ components:
         evaluation:
           type: string
           enum: [batch, per_geometry]
-          description: How the geometries were evaluated. `batch` — collimated light at 4 or fewer wavelengths with no dispersive varnish, blocks of 512 geometries vectorised together; `per_geometry` — each geometry's spectrum (or integral) on its own, vectorised over wavelengths.
+          description: How the geometries were evaluated. `batch` — blocks of 512 geometries vectorised together (collimated light with no dispersive varnish, at 4 or fewer wavelengths, or at any number with `precision` `fast`); `per_geometry` — each geometry's spectrum (or integral) on its own, vectorised over wavelengths.
+        precision:
+          type: string
+          enum: [exact, fast]
+          description: The precision used; `exact` when `fast` was asked for but does not apply (see `precision_note`).
+        precision_note:
+          type: string
+          description: Why `fast` was asked for and `exact` used. Absent otherwise.
+        fast:
+          $ref: '#/components/schemas/FastPlan'
         compute_ms:
           type: number
           minimum: 0
           description: Time spent computing, milliseconds.
+    FastPlan:
+      type: object
+      description: How `precision` `fast` went; present only when it ran.
+      required: [rel_error_bound, negligible, recomputed_geometries, exact_wavelengths, fresnel_series_degree]
+      properties:
+        rel_error_bound:
+          type: number
+          description: The promise, 2e-5 relative to `exact`.
+        negligible:
+          type: number
+          description: Values below this fraction (1e-6) of the request's largest are held to `rel_error_bound` of the largest instead.
+        recomputed_geometries:
+          type: integer
+          minimum: 0
+          description: Geometries whose f32 error bound was too loose (and whose values were not negligible), recomputed exactly.
+        exact_wavelengths:
+          type: integer
+          minimum: 0
+          description: Wavelengths whose F has no Chebyshev series within its bound (nearly lossless interfaces), evaluated exactly.
+        fresnel_series_degree:
+          type: integer
+          minimum: 0
+          description: The highest degree of the per-wavelength Chebyshev series of F.
 
     # ---------------------------------------------------------- /v1/color
     Illuminant:

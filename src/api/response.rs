@@ -89,7 +89,15 @@ impl BrdfDocument {
 
     /// The whole answer.
     pub fn into_bytes(self) -> Vec<u8> {
-        self.into_chunks().flatten().collect()
+        let mut out = Vec::new();
+        for chunk in self.into_chunks() {
+            if out.is_empty() {
+                out = chunk;
+            } else {
+                out.extend_from_slice(&chunk);
+            }
+        }
+        out
     }
 
     /// The answer in chunks, each serialised when it is asked for: the JSON
