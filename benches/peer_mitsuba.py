@@ -14,7 +14,8 @@ service:
 
 It prints Mitsuba's BSDF evaluations per second (single precision, one
 wavelength: the `llvm_ad_mono` variant) and Glint's `brdf_exact_1lambda` and
-`brdf_exact_81lambda` figures from `glint bench --json` at the same thread count.
+`brdf_exact_81lambda` and `brdf_fast_1lambda` figures from `glint bench --json` at
+the same thread count.
 """
 
 import argparse
@@ -101,11 +102,14 @@ def main():
     glint = glint_rates(args.threads)
     one = glint["brdf_exact_1lambda"]["samples_per_s"]
     spectral = glint["brdf_exact_81lambda"]["samples_per_s"]
+    fast = glint["brdf_fast_1lambda"]["samples_per_s"]
+    fast_error = glint["brdf_fast_1lambda"]["max_rel_error"]
     print(f"threads: {args.threads}")
     if peer:
         print(f"mitsuba roughconductor (llvm_ad_mono, f32): {peer:.3e} evaluations/s")
     print(f"glint exact, 1 wavelength (f64):         {one:.3e} samples/s" + (f"  ({one / peer:.2f}x the peer)" if peer else ""))
     print(f"glint exact, 81 wavelengths (f64):       {spectral:.3e} samples/s" + (f"  ({spectral / peer:.2f}x the peer)" if peer else ""))
+    print(f"glint fast, 1 wavelength (f32, max error {fast_error:.1e}): {fast:.3e} samples/s" + (f"  ({fast / peer:.2f}x the peer)" if peer else ""))
     if peer:
         print(f"81-wavelength spectrum: glint {81e9 / spectral:.0f} ns, 81 peer evaluations {81e9 / peer:.0f} ns")
 

@@ -274,6 +274,15 @@ impl FastScene {
             column,
             exact,
         } = scratch;
+        if let [Some(fit)] = &self.fits[..] {
+            // One wavelength with a fit: one loop, straight into the values.
+            column.resize(n, 0.0);
+            let lower = fused_dispatch(&self.params, self.fit_bound, fit, lanes, column, upper);
+            out.iter_mut()
+                .zip(column.iter())
+                .for_each(|(o, &v)| *o = v as f64);
+            return lower as f64;
+        }
         lobes.resize(n);
         lobes_dispatch(&self.params, self.fit_bound, lanes, lobes, upper);
         column.resize(n, 0.0);
@@ -491,7 +500,7 @@ fn exp_neg(x: f32) -> f32 {
     const LN_2_HI: f32 = 0.693_359_4;
     const LN_2_LO: f32 = -2.121_944_4e-4;
     const SHIFTER: f32 = 12_582_912.0; // 1.5·2²³
-    let x = x.clamp(0.0, MAX_EXPONENT_F32);
+    let x = min(max(x, 0.0), MAX_EXPONENT_F32);
     let shifted = x * std::f32::consts::LOG2_E + SHIFTER;
     let k = shifted - SHIFTER;
     // The integer k sits in the low mantissa bits of `shifted`.
@@ -511,6 +520,26 @@ fn exp_neg(x: f32) -> f32 {
     }
     // k ∈ [0, 126]: exponent field 127 − k ≥ 1, a normal number.
     p * f32::from_bits((127u32.wrapping_sub(k_bits)) << 23)
+}
+
+/// min and max as one compare and blend each (`f32::min` also orders NaN,
+/// which these lanes do not need: a NaN lobe fails certification anyway).
+#[inline(always)]
+fn min(a: f32, b: f32) -> f32 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+#[inline(always)]
+fn max(a: f32, b: f32) -> f32 {
+    if a > b {
+        a
+    } else {
+        b
+    }
 }
 
 #[inline(always)]
@@ -541,7 +570,7 @@ fn lane<const VARNISHED: bool, const PHYSICAL: bool>(
     let (a, b) = (h_par * p.inv_m_par, h_perp * p.inv_m_perp);
     let t2 = h_par.mul_add(h_par, h_perp * h_perp) * p.inv_n_v2;
     let (cos_l, cos_v, h_z) = if VARNISHED {
-        let refract = |c: f32| (c.mul_add(c, p.n_v2_minus_1).sqrt() * p.inv_n_v).min(1.0);
+        let refract = |c: f32| min(c.mul_add(c, p.n_v2_minus_1).sqrt() * p.inv_n_v, 1.0);
         let (l, v) = (refract(cos_l_air), refract(cos_v_air));
         (l, v, l + v)
     } else {
@@ -574,9 +603,9 @@ fn lane<const VARNISHED: bool, const PHYSICAL: bool>(
     // h_z ≥ 1e-6; smaller h_z are flagged), and d₁ d₂ stays a normal f32.
     let four_h_z = 4.0 * h_z;
     let geometric = if PHYSICAL || !VARNISHED {
-        let d1 = (cos_l * cos_v).max(1e-18);
-        let d2 = norm2 * cos_l.max(cos_v);
-        let g_ratio = d2.min(four_h_z * d1) / (d1 * d2);
+        let d1 = max(cos_l * cos_v, 1e-18);
+        let d2 = norm2 * max(cos_l, cos_v);
+        let g_ratio = min(d2, four_h_z * d1) / (d1 * d2);
         if VARNISHED {
             transmittance_over_cos(p, cos_l_air)
                 * cos_l_air
@@ -587,12 +616,12 @@ fn lane<const VARNISHED: bool, const PHYSICAL: bool>(
         }
     } else {
         // Paper, varnished: (T_s/cos ψ)(T_i/cos θ) G with the air cosines.
-        let g = norm2.min(four_h_z * cos_v).min(four_h_z * cos_l) / select(valid, norm2, 1.0);
+        let g = min(min(norm2, four_h_z * cos_v), four_h_z * cos_l) / select(valid, norm2, 1.0);
         transmittance_over_cos(p, cos_l_air) * transmittance_over_cos(p, cos_v_air) * g
     };
     let tiny_h_z = select(h_z >= 1e-6, 0.0, f32::INFINITY);
     let scale = select(valid, p.prefactor * d * geometric, 0.0);
-    let cos_chi = (0.5 * norm2.sqrt()).min(1.0);
+    let cos_chi = min(0.5 * norm2.sqrt(), 1.0);
     let beta = select(valid, p.c1.mul_add(x, p.c0) + tiny_h_z, 0.0);
     (scale, cos_chi, beta)
 }
@@ -630,9 +659,7 @@ fn lobes_loop<const VARNISHED: bool, const PHYSICAL: bool>(
     out: &mut LaneLobes,
     upper: &mut [f32],
 ) {
-    // Rounded towards safety: the bound up, the budget down.
-    let fit_bound = (fit_bound * (1.0 + 1e-6)) as f32;
-    let budget = (LANE_BUDGET * (1.0 - 1e-6)) as f32;
+    let limits = Limits::new(fit_bound);
     let n = lanes.len();
     let [xs, ys, zs] = lanes.h;
     let (xs, ys, zs) = (&xs[..n], &ys[..n], &zs[..n]);
@@ -645,16 +672,115 @@ fn lobes_loop<const VARNISHED: bool, const PHYSICAL: bool>(
     let upper = &mut upper[..n];
     for i in 0..n {
         let (s, c, beta) = lane::<VARNISHED, PHYSICAL>(p, [xs[i], ys[i], zs[i], ls[i], vs[i]]);
-        let bound = beta + fit_bound;
-        let normal = (s == 0.0) | ((s >= SMALLEST_CERTIFIED) & s.is_finite());
-        let certified = normal & (bound <= budget);
-        let known = s.is_finite() & !bound.is_nan();
-        let above = s * (1.0 + bound.min(1.0)) * (1.0 + 1e-6) + SMALLEST_CERTIFIED;
+        let (w, u) = limits.certify(s, beta);
         scale[i] = s;
         cos_chi[i] = c;
-        weight[i] = select(certified, (1.0 - LANE_BUDGET) as f32, 0.0);
-        upper[i] = select(certified, 0.0, select(known, above, f32::INFINITY));
+        weight[i] = w;
+        upper[i] = u;
     }
+}
+
+/// The certification's limits, rounded towards safety: the fit's bound up,
+/// the budget down.
+#[derive(Clone, Copy)]
+struct Limits {
+    fit_bound: f32,
+    budget: f32,
+}
+
+impl Limits {
+    fn new(fit_bound: f64) -> Self {
+        Limits {
+            fit_bound: (fit_bound * (1.0 + 1e-6)) as f32,
+            budget: (LANE_BUDGET * (1.0 - 1e-6)) as f32,
+        }
+    }
+
+    /// (weight, upper) of a lane whose lobe is `s` with bound β: see
+    /// [`lobes_loop`].
+    #[inline(always)]
+    fn certify(self, s: f32, beta: f32) -> (f32, f32) {
+        let bound = beta + self.fit_bound;
+        let normal = (s == 0.0) | ((s >= SMALLEST_CERTIFIED) & s.is_finite());
+        let certified = normal & (bound <= self.budget);
+        let known = s.is_finite() & !bound.is_nan();
+        let above = s * (1.0 + min(bound, 1.0)) * (1.0 + 1e-6) + SMALLEST_CERTIFIED;
+        (
+            select(certified, (1.0 - LANE_BUDGET) as f32, 0.0),
+            select(certified, 0.0, select(known, above, f32::INFINITY)),
+        )
+    }
+}
+
+/// One wavelength with a fit: the lanes, F and the certification in one
+/// loop (nothing stored between them); returns the largest lower bound as
+/// [`fresnel_loop`] does.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512dq+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "aarch64+neon"
+))]
+fn fused_dispatch<'a>(
+    p: &LaneParams,
+    fit_bound: f64,
+    fit: &FresnelFit,
+    lanes: FastPairsSlice<'a>,
+    out: &mut [f32],
+    upper: &mut [f32],
+) -> f32 {
+    match (p.n_v > 1.0, p.physical) {
+        (true, true) => fused_degree::<true, true>(p, fit_bound, fit, lanes, out, upper),
+        (true, false) => fused_degree::<true, false>(p, fit_bound, fit, lanes, out, upper),
+        (false, true) => fused_degree::<false, true>(p, fit_bound, fit, lanes, out, upper),
+        (false, false) => fused_degree::<false, false>(p, fit_bound, fit, lanes, out, upper),
+    }
+}
+
+#[inline(always)]
+fn fused_degree<const VARNISHED: bool, const PHYSICAL: bool>(
+    p: &LaneParams,
+    fit_bound: f64,
+    fit: &FresnelFit,
+    lanes: FastPairsSlice<'_>,
+    out: &mut [f32],
+    upper: &mut [f32],
+) -> f32 {
+    let a = fit.coefficients();
+    let limits = Limits::new(fit_bound);
+    match fit.degree() {
+        8 => fused_loop::<VARNISHED, PHYSICAL, 8>(p, limits, a, lanes, out, upper),
+        12 => fused_loop::<VARNISHED, PHYSICAL, 12>(p, limits, a, lanes, out, upper),
+        16 => fused_loop::<VARNISHED, PHYSICAL, 16>(p, limits, a, lanes, out, upper),
+        24 => fused_loop::<VARNISHED, PHYSICAL, 24>(p, limits, a, lanes, out, upper),
+        _ => fused_loop::<VARNISHED, PHYSICAL, 32>(p, limits, a, lanes, out, upper),
+    }
+}
+
+#[inline(always)]
+fn fused_loop<const VARNISHED: bool, const PHYSICAL: bool, const D: usize>(
+    p: &LaneParams,
+    limits: Limits,
+    a: &[f32; MAX_DEGREE + 1],
+    lanes: FastPairsSlice<'_>,
+    out: &mut [f32],
+    upper: &mut [f32],
+) -> f32 {
+    let n = lanes.len();
+    let [xs, ys, zs] = lanes.h;
+    let (xs, ys, zs) = (&xs[..n], &ys[..n], &zs[..n]);
+    let (ls, vs) = (&lanes.cos_light[..n], &lanes.cos_view[..n]);
+    let (out, upper) = (&mut out[..n], &mut upper[..n]);
+    let mut largest_bits = 0u32;
+    for i in 0..n {
+        let (s, c, beta) = lane::<VARNISHED, PHYSICAL>(p, [xs[i], ys[i], zs[i], ls[i], vs[i]]);
+        let (w, u) = limits.certify(s, beta);
+        let v = s * clenshaw::<D>(a, c);
+        out[i] = v;
+        upper[i] = u;
+        let lower = select(w > 0.0, v * w, 0.0);
+        largest_bits = largest_bits.max(lower.to_bits());
+    }
+    f32::from_bits(largest_bits)
 }
 
 #[multiversion::multiversion(targets(

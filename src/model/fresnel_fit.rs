@@ -206,20 +206,21 @@ fn clenshaw_at_checks(a: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// The bound on the f32 rounding of Clenshaw's recurrence for Σ a_k T_k(t):
-/// Σ_k k · u(|a_k + 2t b_{k+1}| + |b_k|) for the two roundings of each step,
-/// plus those of the final step (the b_k from an f64 run).
+/// The bound on the f32 rounding of [`clenshaw`]'s recurrence for
+/// Σ a_k T_k(t): Σ_k k · u(|a_k − b_{k+2}| + |b_k|) for the two roundings of
+/// each step (the subtraction, then the FMA), plus those of the final step
+/// (the b_k from an f64 run).
 fn clenshaw_rounding_bound(a: &[f64], t: f64) -> f64 {
     let (mut b1, mut b2) = (0.0f64, 0.0f64);
     let mut bound = 0.0;
     for k in (1..a.len()).rev() {
-        let partial = a[k] + 2.0 * t * b1;
-        let b = partial - b2;
+        let partial = a[k] - b2;
+        let b = partial + 2.0 * t * b1;
         bound += k as f64 * F32_UNIT * (partial.abs() + b.abs());
         (b1, b2) = (b, b1);
     }
-    let partial = a[0] + t * b1;
-    bound + F32_UNIT * (partial.abs() + (partial - b2).abs())
+    let partial = a[0] - b2;
+    bound + F32_UNIT * (partial.abs() + (partial + t * b1).abs())
 }
 
 /// a0 + Σ_{k=1..D} a_k T_k(2c − 1) in f32 by Clenshaw's recurrence; D is a
@@ -231,11 +232,13 @@ pub fn clenshaw<const D: usize>(a: &[f32; MAX_DEGREE + 1], cos_chi: f32) -> f32 
     let (mut b1, mut b2) = (0.0f32, 0.0f32);
     let mut k = D;
     while k >= 1 {
-        let b = two_t.mul_add(b1, a[k]) - b2;
+        // a_k − b_{k+2} does not wait for b_{k+1}: the chain through the
+        // recurrence is one FMA a step, not an FMA and a subtraction.
+        let b = two_t.mul_add(b1, a[k] - b2);
         (b1, b2) = (b, b1);
         k -= 1;
     }
-    t.mul_add(b1, a[0]) - b2
+    t.mul_add(b1, a[0] - b2)
 }
 
 #[cfg(test)]
