@@ -222,6 +222,28 @@ fn skips_bench(c: &mut Criterion) {
     g.bench_function("narrow_source_integrated", |b| {
         b.iter(|| evaluate(&light, &geo, &surface, &terms, 1e-10, &limits, &mut out))
     });
+    // No F where D is zero: 1024 geometries 40° off the mirror direction on a
+    // surface of m = 0.01 (exponent ≫ 700: the lobe ends before F), against
+    // the same geometries on m = 0.5 (the lobe and 81 F).
+    let off_specular: Vec<Pair> = (0..1024)
+        .map(|i| Pair::in_plane_deg(30.0, 70.0 - 0.01 * i as f64, 0.0))
+        .collect();
+    let spectrum = SpectralTerms::new(&constant_index(2.29, 3.37, 81), None);
+    let mut row = vec![0.0; 81];
+    for (name, m) in [
+        ("spectrum_81_where_d_is_zero", 0.01),
+        ("spectrum_81_where_d_is_not", 0.5),
+    ] {
+        let r = Roughness::isotropic(m);
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                for p in &off_specular {
+                    spectrum.accumulate(p, &r, Model::Physical, 1.0, &mut row);
+                }
+                black_box(&row);
+            })
+        });
+    }
     let db = Database::embedded();
     let body = |spectrum: bool| {
         serde_json::json!({

@@ -13,6 +13,7 @@ use serde::Serialize;
 
 use crate::model::fast::{self, FastPairs, FastScene, Scratch};
 use crate::model::fresnel::accumulate_fresnel_batch;
+use crate::model::fresnel_fit::FresnelFit;
 use crate::model::geometry::in_plane_pairs;
 use crate::model::light::{evaluate_until, lobe_width_deg};
 use crate::model::{batch, Pair};
@@ -274,7 +275,19 @@ impl BrdfJob {
             return Err("below 4096 geometries the exact path is as fast (fitting F per wavelength does not pay off)");
         }
         let nl = indices.len();
-        let scene = FastScene::new(&self.surface.roughness, self.surface.model, n_v, &indices);
+        // Fitting F is ~18 µs a wavelength: across the pool for many.
+        let fits = if nl > 1 {
+            indices.par_iter().map(|&i| FresnelFit::new(i)).collect()
+        } else {
+            indices.iter().map(|&i| FresnelFit::new(i)).collect()
+        };
+        let scene = FastScene::with_fits(
+            &self.surface.roughness,
+            self.surface.model,
+            n_v,
+            &indices,
+            fits,
+        );
         let mut upper = vec![0.0f32; self.geometries.len()];
         let pair =
             |g: &Geometry| Pair::in_plane_deg(g.incidence_deg, g.observation_deg, g.azimuth_deg);

@@ -14,16 +14,15 @@
 //!
 //! The lobe (everything but F) is evaluated in f32 from the components of
 //! the f64 [`Pair`], rotated into the stroke frame in f64 and rounded once
-//! ([`FastPairs`]). Counting
-//! first-order roundings of u = 2⁻²⁴ through the operations below gives a
-//! relative bound β = (C₀ + C₁ x) u per lane, x being the Beckmann exponent
-//! (its relative error C₁u becomes an absolute error C₁u·x of the exponent):
+//! ([`FastPairs`]). Counting first-order roundings of u = 2⁻²⁴ through the
+//! operations of [`lane`] gives a relative bound β = (C₀ + C₁x)·u per lane,
+//! x being the Beckmann exponent (its relative error C₁u becomes an absolute
+//! error C₁u·x of the exponent, and so a relative error of e^−x):
 //!
 //! | scene     | C₀  | C₁ | where                                                                                 |
 //! |-----------|-----|----|---------------------------------------------------------------------------------------|
-//! | bare      | 64  | 10 | exp 4, sec⁴θ_h 19, D 25, G/(cos ψ cos θ) 17, products 3, margin                       |
+//! | bare      | 64  | 10 | exp 4, sec⁴θ_h 19, D 25, G/(cos ψ cos θ) 17, products 3, margin (the paper's 1/m(β)² 6) |
 //! | varnished | 128 | 18 | refraction 5 per cosine (h_z 11 after squaring), transmittances 2 × 10, and as above |
-
 //!
 //! F adds its fit's bound ε_F (truncation, Clenshaw rounding and the
 //! sensitivity to cos χ's own error). A lane is *certified* when
@@ -31,8 +30,11 @@
 //! underflow and overflow. The other lanes get an upper bound on their exact
 //! value (`upper`); the caller recomputes exactly those that are not
 //! provably below NEGLIGIBLE · M, M being bounded from below by the certified
-//! lanes. So the promise holds by construction; `tests/fast.rs` and the
-//! stability suite check it.
+//! lanes. So the promise holds by construction, as far as first-order
+//! counting and the fit's sampled bound go — the margin between
+//! [`LANE_BUDGET`] and [`REL_ERROR`] is for what they leave out — and
+//! `tests/fast.rs`, the property tests and the stability suite check it
+//! (the largest error seen is a tenth of the promise).
 
 use std::f64::consts::PI;
 
@@ -213,13 +215,17 @@ impl FastScene {
         Self::with_fits(roughness, model, n_v, indices, fits)
     }
 
-    fn with_fits(
+    /// [`Self::new`] with the fits given (one per index, as
+    /// [`FresnelFit::new`] makes them): the engine fits many wavelengths in
+    /// parallel.
+    pub fn with_fits(
         roughness: &Roughness,
         model: Model,
         n_v: Option<f64>,
         indices: &[FresnelIndex],
         fits: Vec<Option<FresnelFit>>,
     ) -> Self {
+        assert_eq!(fits.len(), indices.len(), "one fit (or None) per index");
         let n_v = n_v.filter(|&n| n != 1.0);
         let fit_bound = fits
             .iter()
