@@ -14,34 +14,13 @@ use crate::api::color::{color_response, Format};
 use crate::api::Limits;
 use crate::model::fast::{self, FastPairs, FastScene};
 use crate::model::fresnel::FresnelIndex;
-use crate::model::{
-    batch, Direction, IndexSamples, Model, Pair, Roughness, SpectralTerms, Surface,
-};
+use crate::model::geometry::uniform_pairs;
+use crate::model::{batch, IndexSamples, Model, Pair, Roughness, SpectralTerms, Surface};
 use crate::spectral::Database;
 
-/// Directions uniform in solid angle over the upper hemisphere, from a fixed
-/// xorshift sequence (reproducible, no dependency).
+/// The bench's directions: uniform over the hemisphere, reproducible.
 pub fn random_pairs(count: usize, seed: u64) -> Vec<Pair> {
-    let mut state = seed | 1;
-    let mut next = move || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let mut direction = || {
-        let z: f64 = next();
-        let phi = 2.0 * std::f64::consts::PI * next();
-        let r = (1.0 - z * z).max(0.0).sqrt();
-        Direction::from_vector([r * phi.cos(), r * phi.sin(), z])
-    };
-    (0..count)
-        .map(|_| {
-            let l = direction();
-            let e = direction();
-            Pair::from_directions(l, e)
-        })
-        .collect()
+    uniform_pairs(count, seed)
 }
 
 /// The bench scene.

@@ -833,27 +833,11 @@ const _: () = assert!(fresnel_fit::DEGREES.len() == 5 && fresnel_fit::MAX_DEGREE
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::geometry::Direction;
+    use crate::model::geometry::uniform_pairs;
 
-    /// Directions uniform over the hemisphere from a fixed xorshift
-    /// sequence, plus grazing and mirror pairs.
+    /// Directions uniform over the hemisphere, plus grazing and mirror pairs.
     fn pairs(count: usize, seed: u64) -> Vec<Pair> {
-        let mut state = seed | 1;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
-        let mut direction = || {
-            let z: f64 = next();
-            let phi = 2.0 * PI * next();
-            let r = (1.0 - z * z).max(0.0).sqrt();
-            Direction::from_vector([r * phi.cos(), r * phi.sin(), z])
-        };
-        let mut out: Vec<Pair> = (0..count)
-            .map(|_| Pair::from_directions(direction(), direction()))
-            .collect();
+        let mut out = uniform_pairs(count, seed);
         for psi in [0.0, 1e-6, 30.0, 60.0, 89.0, 90.0 - 1e-6, 90.0] {
             for theta in [0.0, 30.0, 60.0, 89.9, 90.0] {
                 for phi in [0.0, 1e-7, 90.0, 180.0] {

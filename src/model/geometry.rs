@@ -199,6 +199,32 @@ impl Pair {
     }
 }
 
+/// `count` pairs of light and view directions uniform in solid angle over
+/// the upper hemisphere, from a fixed xorshift sequence seeded by `seed`:
+/// reproducible inputs for benchmarks and tests (`glint bench`'s scene).
+pub fn uniform_pairs(count: usize, seed: u64) -> Vec<Pair> {
+    let mut state = seed | 1;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut direction = || {
+        let z: f64 = next();
+        let phi = 2.0 * std::f64::consts::PI * next();
+        let r = (1.0 - z * z).max(0.0).sqrt();
+        Direction::from_vector([r * phi.cos(), r * phi.sin(), z])
+    };
+    (0..count)
+        .map(|_| {
+            let l = direction();
+            let e = direction();
+            Pair::from_directions(l, e)
+        })
+        .collect()
+}
+
 /// sin and cos of an angle in degrees without branches, for the batch
 /// loops: x = 90°·q + r with |r| ≤ 45° (r exact: 90q is exact and so is the
 /// subtraction of two numbers within a factor of two), r in radians, sin and
