@@ -103,8 +103,8 @@ struct WeightsCache {
     masks: HashMap<(usize, u64), CachedMask>,
 }
 
-/// A needed-wavelength mask with the weights it was made from.
-type CachedMask = (Arc<TristimulusWeights>, Arc<Vec<bool>>);
+/// The needed wavelengths of a viewing with the weights they were made from.
+type CachedMask = (Arc<TristimulusWeights>, Arc<Needed>);
 
 const WEIGHTS_CACHE_ENTRIES: usize = 256;
 
@@ -119,31 +119,74 @@ fn weights_cache() -> &'static Mutex<WeightsCache> {
 }
 
 impl Viewing {
-    /// The wavelengths whose weights matter at `tolerance` (cached).
-    fn needed(&self, tolerance: f64) -> Arc<Vec<bool>> {
-        let compute = || Arc::new(self.weights.needed(0.1 * tolerance));
+    /// The wavelengths whose weights matter at `tolerance`, and the weights
+    /// restricted to them (cached for standard viewings).
+    fn needed(&self, tolerance: f64) -> Arc<Needed> {
+        let compute = || {
+            Arc::new(Needed::new(
+                &self.weights,
+                &self.weights.needed(0.1 * tolerance),
+            ))
+        };
         if self.cache_key.is_none() {
             return compute();
         }
         let mask_key = (Arc::as_ptr(&self.weights) as usize, tolerance.to_bits());
-        if let Some(mask) = weights_cache().lock().ok().and_then(|c| {
+        if let Some(needed) = weights_cache().lock().ok().and_then(|c| {
             c.masks
                 .get(&mask_key)
                 .filter(|(w, _)| Arc::ptr_eq(w, &self.weights))
                 .map(|(_, m)| m.clone())
         }) {
-            return mask;
+            return needed;
         }
-        let mask = compute();
+        let needed = compute();
         if let Ok(mut cache) = weights_cache().lock() {
             if cache.masks.len() >= WEIGHTS_CACHE_ENTRIES {
                 cache.masks.clear();
             }
             cache
                 .masks
-                .insert(mask_key, (self.weights.clone(), mask.clone()));
+                .insert(mask_key, (self.weights.clone(), needed.clone()));
         }
-        mask
+        needed
+    }
+}
+
+/// The wavelengths a viewing evaluates at a tolerance, those it skips, and
+/// its weights restricted to the evaluated ones.
+struct Needed {
+    evaluated: Vec<f64>,
+    skipped: Vec<f64>,
+    weights: TristimulusWeights,
+}
+
+impl Needed {
+    fn new(w: &TristimulusWeights, keep: &[bool]) -> Self {
+        let pick = |wanted: bool| -> Vec<f64> {
+            w.wavelengths_nm
+                .iter()
+                .zip(keep)
+                .filter(|(_, &k)| k == wanted)
+                .map(|(l, _)| *l)
+                .collect()
+        };
+        let evaluated = pick(true);
+        Needed {
+            skipped: pick(false),
+            weights: TristimulusWeights {
+                wavelengths_nm: evaluated.clone(),
+                weights: w
+                    .weights
+                    .iter()
+                    .zip(keep)
+                    .filter(|(_, &k)| k)
+                    .map(|(w, _)| *w)
+                    .collect(),
+                white: w.white,
+            },
+            evaluated,
+        }
     }
 }
 
@@ -295,40 +338,15 @@ fn colors(
     include_spectrum: bool,
     limits: &Limits,
     cancel: &AtomicBool,
-) -> Result<(Vec<ColorResult>, Plan, Vec<f64>), ApiError> {
+) -> Result<(Vec<ColorResult>, Plan, Arc<Needed>), ApiError> {
     let w = &viewing.weights;
-    let keep = if include_spectrum {
-        Arc::new(vec![true; w.wavelengths_nm.len()])
+    let needed = if include_spectrum {
+        Arc::new(Needed::new(w, &vec![true; w.wavelengths_nm.len()]))
     } else {
         viewing.needed(scene.tolerance)
     };
-    let keep = keep.as_slice();
-    let evaluated: Vec<f64> = w
-        .wavelengths_nm
-        .iter()
-        .zip(keep)
-        .filter(|(_, k)| **k)
-        .map(|(l, _)| *l)
-        .collect();
-    let skipped: Vec<f64> = w
-        .wavelengths_nm
-        .iter()
-        .zip(keep)
-        .filter(|(_, k)| !**k)
-        .map(|(l, _)| *l)
-        .collect();
-    let kept_weights = TristimulusWeights {
-        wavelengths_nm: evaluated.clone(),
-        weights: w
-            .weights
-            .iter()
-            .zip(keep)
-            .filter(|(_, k)| **k)
-            .map(|(w, _)| *w)
-            .collect(),
-        white: w.white,
-    };
-    let request = build_job(scene, geometries, &evaluated, limits, false)?;
+    let (evaluated, kept_weights) = (&needed.evaluated, &needed.weights);
+    let request = build_job(scene, geometries, evaluated, limits, false)?;
     let output = request
         .job
         .run(cancel)
@@ -362,7 +380,7 @@ fn colors(
             }
         })
         .collect();
-    Ok((results, output.plan, skipped))
+    Ok((results, output.plan, needed))
 }
 
 /// Why wavelengths were skipped, for the plan.
@@ -744,7 +762,7 @@ impl PreparedColor {
             format,
             ..
         } = self;
-        let (results, plan, skipped) = colors(
+        let (results, plan, needed) = colors(
             &scene,
             geometries,
             &viewing,
@@ -757,7 +775,7 @@ impl PreparedColor {
                 let body = ColorBody {
                     viewing: ViewingHeader::new(&viewing, include_spectrum),
                     results: &results,
-                    plan: ColorPlan::new(&plan, &skipped),
+                    plan: ColorPlan::new(&plan, &needed.skipped),
                 };
                 Ok((json_bytes(&body)?, format))
             }
@@ -811,7 +829,7 @@ impl PreparedColor {
             format,
             ..
         } = self;
-        let (results, plan, skipped) = colors(&scene, geometries, &viewing, false, limits, cancel)?;
+        let (results, plan, needed) = colors(&scene, geometries, &viewing, false, limits, cancel)?;
         let l_at =
             |gamma: f64| results[ASPECULAR_DEG.iter().position(|&g| g == gamma).unwrap()].lab[0];
         let fi = flop_index(l_at(15.0), l_at(45.0), l_at(110.0));
@@ -837,7 +855,7 @@ impl PreparedColor {
                             srgb_hex: &r.srgb_hex,
                         })
                         .collect(),
-                    plan: ColorPlan::new(&plan, &skipped),
+                    plan: ColorPlan::new(&plan, &needed.skipped),
                 };
                 Ok((json_bytes(&body)?, format))
             }
