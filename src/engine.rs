@@ -318,6 +318,9 @@ impl BrdfJob {
             .zip(self.geometries.par_chunks(fast::BLOCK))
             .map(|((block, upper), geometries)| {
                 let mut count = 0;
+                if cancel.load(Ordering::Relaxed) {
+                    return count;
+                }
                 fast::for_each_needing_exact(upper, largest_lower, |i| {
                     scene.exact_row(&pair(&geometries[i]), &mut block[i * nl..][..nl]);
                     count += 1;
@@ -325,6 +328,9 @@ impl BrdfJob {
                 count
             })
             .sum();
+        if cancel.load(Ordering::Relaxed) {
+            return Ok(Err(Cancelled));
+        }
         plan.collimated_geometries = self.geometries.len();
         plan.quadrature_points = self.geometries.len();
         plan.evaluation = "batch";

@@ -136,6 +136,17 @@ async fn small_requests_and_integrals_run_exactly_and_say_why() {
         .as_str()
         .unwrap()
         .contains("collimated"));
+
+    let mut dispersive = small.clone();
+    dispersive["varnish"] = json!({"index": {"cauchy": {"a": 1.5, "b_um2": 0.004}}});
+    dispersive["geometry"] = grid();
+    let answer = post(&base, &with_precision(&dispersive, "fast")).await;
+    assert_eq!(answer["plan"]["precision"], "exact");
+    assert_eq!(answer["plan"]["varnish"], "dispersive");
+    assert!(answer["plan"]["precision_note"]
+        .as_str()
+        .unwrap()
+        .contains("dispersive"));
 }
 
 #[tokio::test]
