@@ -253,8 +253,8 @@ impl BrdfJob {
         Some(Ok(()))
     }
 
-    /// `precision: "fast"`: collimated light, bare metal or a constant
-    /// varnish, enough geometries. Blocks of geometries through the f32
+    /// `precision: "fast"`: collimated light, enough geometries (any
+    /// varnish; a dispersive one has its lanes per wavelength). Blocks of geometries through the f32
     /// lanes of [`crate::model::fast`] across the pool; then, once the
     /// request's largest value is bounded, the exact recomputation of every
     /// geometry whose bound was too loose and whose values are not
@@ -268,9 +268,7 @@ impl BrdfJob {
         if !matches!(self.light, Light::Collimated) {
             return Err("the fast path covers collimated light; extended and point sources are integrated exactly");
         }
-        let Some((n_v, indices)) = self.terms.batch_parts() else {
-            return Err("the fast path covers bare metal and constant varnish; a dispersive varnish is evaluated exactly");
-        };
+        let (n_v, indices) = self.terms.per_wavelength();
         if self.geometries.len() < FAST_MIN_GEOMETRIES {
             return Err("below 4096 geometries the exact path is as fast (fitting F per wavelength does not pay off)");
         }
@@ -281,7 +279,7 @@ impl BrdfJob {
         } else {
             indices.iter().map(|&i| FresnelFit::new(i)).collect()
         };
-        let scene = FastScene::with_fits(
+        let scene = FastScene::with_varnish(
             &self.surface.roughness,
             self.surface.model,
             n_v,

@@ -68,6 +68,8 @@ async fn fast_answers_are_within_the_promise_of_exact() {
         json!({"material": {"metal": "au"}, "roughness": {"m": 0.05}, "varnish": {"index": 1.5}, "model": "paper"}),
         json!({"material": {"metal": "cu"}, "roughness": {"m_parallel": 0.01, "m_perpendicular": 0.5}, "varnish": {"index": 1.3}}),
         json!({"material": {"n": 0.2, "k": 3.0}, "roughness": {"m": 1.5}}),
+        // n_v(λ): the lanes per wavelength.
+        json!({"material": {"metal": "al"}, "roughness": {"m": 0.15}, "varnish": {"index": {"cauchy": {"a": 1.5, "b_um2": 0.004}}}}),
     ];
     for scene in scenes {
         let mut body = scene.clone();
@@ -136,17 +138,6 @@ async fn small_requests_and_integrals_run_exactly_and_say_why() {
         .as_str()
         .unwrap()
         .contains("collimated"));
-
-    let mut dispersive = small.clone();
-    dispersive["varnish"] = json!({"index": {"cauchy": {"a": 1.5, "b_um2": 0.004}}});
-    dispersive["geometry"] = grid();
-    let answer = post(&base, &with_precision(&dispersive, "fast")).await;
-    assert_eq!(answer["plan"]["precision"], "exact");
-    assert_eq!(answer["plan"]["varnish"], "dispersive");
-    assert!(answer["plan"]["precision_note"]
-        .as_str()
-        .unwrap()
-        .contains("dispersive"));
 }
 
 #[tokio::test]

@@ -11,6 +11,7 @@
 
 use glint::model::fast::{FastScene, NEGLIGIBLE, REL_ERROR};
 use glint::model::fresnel::{fresnel, FresnelIndex};
+use glint::model::fresnel_fit::FresnelFit;
 use glint::model::{
     Direction, IndexSamples, Model, Pair, Roughness, SpectralTerms, Surface, Varnish, VarnishIndex,
 };
@@ -139,32 +140,27 @@ proptest! {
     }
 }
 
-fn constant_varnish() -> impl Strategy<Value = Option<f64>> {
-    prop_oneof![
-        2 => Just(None),
-        1 => Just(Some(1.0)),
-        1 => Just(Some(3.0)),
-        3 => (1.0..3.0f64).prop_map(Some),
-    ]
-}
-
 proptest! {
     #![proptest_config(config())]
 
-    /// `glint::model::fast`'s promise on a random request: every value within
-    /// REL_ERROR of exact, or of the request's largest for values below
-    /// NEGLIGIBLE of it.
+    /// `glint::model::fast`'s promise on a random request (any varnish,
+    /// dispersive included): every value within REL_ERROR of exact, or of
+    /// the request's largest for values below NEGLIGIBLE of it.
     #[test]
     fn fast_is_within_its_bound_of_exact(
-        r in roughness(), n_v in constant_varnish(), model in model(),
+        r in roughness(), v in varnish(), model in model(),
         nk in prop::collection::vec(index(), 1..4),
         geometries in prop::collection::vec((angle(), angle(), azimuth()), 1..40),
     ) {
-        let indices: Vec<FresnelIndex> = nk
-            .iter()
-            .map(|&(n, k)| FresnelIndex::relative(n, k, n_v.unwrap_or(1.0)))
-            .collect();
-        let scene = FastScene::new(&r, model, n_v, &indices);
+        let samples = IndexSamples {
+            wavelengths_nm: (0..nk.len()).map(|i| 400.0 + 150.0 * i as f64).collect(),
+            n: nk.iter().map(|x| x.0).collect(),
+            kappa: nk.iter().map(|x| x.1).collect(),
+        };
+        let terms = SpectralTerms::new(&samples, v.as_ref());
+        let (n_v, indices) = terms.per_wavelength();
+        let fits = indices.iter().map(|&i| FresnelFit::new(i)).collect();
+        let scene = FastScene::with_varnish(&r, model, n_v, &indices, fits);
         let pairs: Vec<Pair> = geometries
             .iter()
             .map(|&(psi, theta, phi)| Pair::in_plane_deg(psi, theta, phi))
@@ -175,14 +171,11 @@ proptest! {
         let mut exact = vec![0.0; pairs.len() * nl];
         for (p, row) in pairs.iter().zip(exact.chunks_mut(nl)) {
             scene.exact_row(p, row);
+            // exact_row is the exact path's value.
+            let mut want = vec![0.0; nl];
+            terms.accumulate(p, &r, model, 1.0, &mut want);
+            prop_assert_eq!(&row[..], &want[..]);
         }
-        // exact_row is the exact path's value.
-        let surface = Surface {
-            roughness: r,
-            varnish: n_v.map(|n| Varnish { index: VarnishIndex::Constant(n) }),
-            model,
-        };
-        prop_assert_eq!(exact[0], brdf(&pairs[0], &surface, nk[0]));
         let largest = exact.iter().copied().fold(0.0, f64::max);
         for (i, (&f, &e)) in fast.iter().zip(&exact).enumerate() {
             prop_assert!(f.is_finite() && f >= 0.0, "value {}: {}", i, f);

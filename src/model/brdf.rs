@@ -225,6 +225,21 @@ impl SpectralTerms {
         ))
     }
 
+    /// The varnish index at each wavelength (`None`: bare metal) and the
+    /// relative index the metal's F sees there: what the fast path needs,
+    /// whatever the varnish.
+    pub fn per_wavelength(&self) -> (Vec<Option<f64>>, Vec<FresnelIndex>) {
+        let n_v = match &self.varnish {
+            VarnishTerms::None => vec![None; self.len()],
+            VarnishTerms::Constant(n_v) => vec![Some(*n_v); self.len()],
+            VarnishTerms::Dispersive(n_v) => n_v.iter().map(|&n| Some(n)).collect(),
+        };
+        let indices = (0..self.len())
+            .map(|i| self.fresnel_index.index(i))
+            .collect();
+        (n_v, indices)
+    }
+
     /// Adds `weight` · BRDF(λ) of the air pair `pair` to `out` (one slot per
     /// wavelength). Returns false, having touched nothing, when the BRDF is
     /// zero at every wavelength. The lobe is computed once unless the

@@ -19,10 +19,10 @@
 //! x being the Beckmann exponent (its relative error C₁u becomes an absolute
 //! error C₁u·x of the exponent, and so a relative error of e^−x):
 //!
-//! | scene     | C₀  | C₁ | where                                                                                 |
-//! |-----------|-----|----|---------------------------------------------------------------------------------------|
-//! | bare      | 64  | 10 | exp 4, sec⁴θ_h 19, D 25, G/(cos ψ cos θ) 17, products 3, margin (the paper's 1/m(β)² 6) |
-//! | varnished | 128 | 18 | refraction 5 per cosine (h_z 11 after squaring), transmittances 2 × 10, and as above |
+//! | scene     | C₀  | C₁ | where (first-order counts; each input rounds once, each operation once) |
+//! |-----------|-----|----|------------------------------------------------------------------------|
+//! | bare      | 72  | 14 | x: a = h∥/m∥ 3, a² 7, a² + b² 8, 1/h_z² 4, product 13. Value: exp 3, sec²θ_h 10, sec⁴ 21, D 27, G/(cos ψ cos θ) 19, prefactor and products 3, F's product 1: 50; the paper's 1/m(β)² adds 12 |
+//! | varnished | 192 | 24 | refraction 5 per cosine, h_z 6, h_z² 13, 1/h_z² 14 (x: 8 + 14 + 1 = 23); sec⁴ 59, D 65, G/(cos ψ cos θ) 53, the two transmittances T·cos 18 each, products 4: 159 |
 //!
 //! F adds its fit's bound ε_F (truncation, Clenshaw rounding and the
 //! sensitivity to cos χ's own error). A lane is *certified* when
@@ -64,13 +64,16 @@ const SMALLEST_CERTIFIED: f32 = 1e-30;
 /// wavelength, F's fit or `None` where F has to be exact.
 #[derive(Debug, Clone)]
 pub struct FastScene {
-    params: LaneParams,
+    /// The lane constants: one set, or one per wavelength under a
+    /// dispersive varnish.
+    params: Vec<LaneParams>,
     fits: Vec<Option<FresnelFit>>,
     /// The exact indices, for wavelengths without a fit.
     indices: Vec<FresnelIndex>,
     roughness: Roughness,
     model: Model,
-    n_v: Option<f64>,
+    /// The varnish index per wavelength (`None`: bare metal).
+    n_v: Vec<Option<f64>>,
     /// The largest ε_F of the fitted wavelengths.
     fit_bound: f64,
 }
@@ -172,6 +175,28 @@ pub struct Scratch {
     lobes: LaneLobes,
     column: Vec<f32>,
     exact: Vec<f64>,
+    upper_one: Vec<f32>,
+}
+
+/// Wavelength `j` of a block exactly, from the f64 batch path's lobes, into
+/// column `j` of `out`; returns its largest value.
+fn exact_column(
+    lobes: &batch::Lobes,
+    index: FresnelIndex,
+    exact: &mut Vec<f64>,
+    out: &mut [f64],
+    j: usize,
+    nl: usize,
+) -> f64 {
+    exact.clear();
+    exact.resize(lobes.scale.len(), 0.0);
+    accumulate_fresnel_batch(&lobes.cos_chi, index, &lobes.scale, exact);
+    let mut largest = 0.0f64;
+    for (i, &v) in exact.iter().enumerate() {
+        out[i * nl + j] = v;
+        largest = largest.max(v);
+    }
+    largest
 }
 
 /// Whether a geometry must be recomputed exactly, given `upper` from
@@ -225,15 +250,42 @@ impl FastScene {
         indices: &[FresnelIndex],
         fits: Vec<Option<FresnelFit>>,
     ) -> Self {
+        Self::with_varnish(roughness, model, vec![n_v; indices.len()], indices, fits)
+    }
+
+    /// [`Self::with_fits`] under a varnish whose index differs per
+    /// wavelength (`n_v[j]` at wavelength j, `None` for bare metal): the
+    /// lanes are then evaluated per wavelength, as the exact path refracts
+    /// per wavelength.
+    pub fn with_varnish(
+        roughness: &Roughness,
+        model: Model,
+        n_v: Vec<Option<f64>>,
+        indices: &[FresnelIndex],
+        fits: Vec<Option<FresnelFit>>,
+    ) -> Self {
         assert_eq!(fits.len(), indices.len(), "one fit (or None) per index");
-        let n_v = n_v.filter(|&n| n != 1.0);
+        assert_eq!(n_v.len(), indices.len(), "one varnish index per wavelength");
+        let n_v: Vec<Option<f64>> = n_v.into_iter().map(|n| n.filter(|&n| n != 1.0)).collect();
+        let constant = n_v.windows(2).all(|w| w[0] == w[1]);
+        let params = if constant {
+            vec![LaneParams::new(
+                roughness,
+                model,
+                n_v.first().copied().flatten(),
+            )]
+        } else {
+            n_v.iter()
+                .map(|&n| LaneParams::new(roughness, model, n))
+                .collect()
+        };
         let fit_bound = fits
             .iter()
             .flatten()
             .map(|f| f.rel_error_bound)
             .fold(0.0, f64::max);
         FastScene {
-            params: LaneParams::new(roughness, model, n_v),
+            params,
             fits,
             indices: indices.to_vec(),
             roughness: *roughness,
@@ -279,18 +331,23 @@ impl FastScene {
             lobes,
             column,
             exact,
+            ..
         } = scratch;
+        if self.params.len() > 1 {
+            return self.evaluate_dispersive(pairs, lanes, out, upper, scratch);
+        }
+        let params = &self.params[0];
         if let [Some(fit)] = &self.fits[..] {
             // One wavelength with a fit: one loop, straight into the values.
             column.resize(n, 0.0);
-            let lower = fused_dispatch(&self.params, self.fit_bound, fit, lanes, column, upper);
+            let lower = fused_dispatch(params, self.fit_bound, fit, lanes, column, upper);
             out.iter_mut()
                 .zip(column.iter())
                 .for_each(|(o, &v)| *o = v as f64);
             return lower as f64;
         }
         lobes.resize(n);
-        lobes_dispatch(&self.params, self.fit_bound, lanes, lobes, upper);
+        lobes_dispatch(params, self.fit_bound, lanes, lobes, upper);
         column.resize(n, 0.0);
         let mut largest_lower = 0.0f64;
         let mut exact_lobes = None;
@@ -312,15 +369,10 @@ impl FastScene {
                 None => {
                     // This wavelength exactly, through the f64 batch path.
                     let lobes = exact_lobes.get_or_insert_with(|| {
-                        batch::lobes(pairs, &self.roughness, self.model, self.n_v)
+                        batch::lobes(pairs, &self.roughness, self.model, self.n_v[j])
                     });
-                    exact.clear();
-                    exact.resize(n, 0.0);
-                    accumulate_fresnel_batch(&lobes.cos_chi, self.indices[j], &lobes.scale, exact);
-                    for (i, &v) in exact.iter().enumerate() {
-                        out[i * nl + j] = v;
-                        largest_lower = largest_lower.max(v);
-                    }
+                    largest_lower =
+                        largest_lower.max(exact_column(lobes, self.indices[j], exact, out, j, nl));
                 }
             }
         }
@@ -358,12 +410,64 @@ impl FastScene {
         );
     }
 
+    /// [`Self::evaluate_block`] under a dispersive varnish: the lanes, F and
+    /// the certification per wavelength, a geometry's `upper` the largest
+    /// of its wavelengths'.
+    fn evaluate_dispersive(
+        &self,
+        pairs: &[Pair],
+        lanes: FastPairsSlice<'_>,
+        out: &mut [f64],
+        upper: &mut [f32],
+        scratch: &mut Scratch,
+    ) -> f64 {
+        let (n, nl) = (pairs.len(), self.indices.len());
+        let Scratch {
+            column,
+            exact,
+            upper_one,
+            ..
+        } = scratch;
+        column.resize(n, 0.0);
+        upper_one.resize(n, 0.0);
+        upper.fill(0.0);
+        let mut largest_lower = 0.0f64;
+        for (j, (fit, params)) in self.fits.iter().zip(&self.params).enumerate() {
+            match fit {
+                Some(fit) => {
+                    let lower =
+                        fused_dispatch(params, self.fit_bound, fit, lanes, column, upper_one);
+                    largest_lower = largest_lower.max(lower as f64);
+                    for i in 0..n {
+                        out[i * nl + j] = column[i] as f64;
+                        upper[i] = max(upper[i], upper_one[i]);
+                    }
+                }
+                None => {
+                    let lobes = batch::lobes(pairs, &self.roughness, self.model, self.n_v[j]);
+                    largest_lower =
+                        largest_lower.max(exact_column(&lobes, self.indices[j], exact, out, j, nl));
+                }
+            }
+        }
+        largest_lower
+    }
+
     /// The exact values of one geometry (what `precision: "exact"` gives),
     /// for the geometries [`Self::evaluate_block`] could not certify.
     pub fn exact_row(&self, pair: &Pair, row: &mut [f64]) {
         row.fill(0.0);
-        if let Some(l) = lobe(pair, &self.roughness, self.model, self.n_v) {
-            for (slot, &index) in row.iter_mut().zip(&self.indices) {
+        if self.params.len() == 1 {
+            // One lobe for every wavelength.
+            if let Some(l) = lobe(pair, &self.roughness, self.model, self.n_v[0]) {
+                for (slot, &index) in row.iter_mut().zip(&self.indices) {
+                    *slot = l.scale * fresnel(l.cos_chi, index);
+                }
+            }
+            return;
+        }
+        for ((slot, &index), &n_v) in row.iter_mut().zip(&self.indices).zip(&self.n_v) {
+            if let Some(l) = lobe(pair, &self.roughness, self.model, n_v) {
                 *slot = l.scale * fresnel(l.cos_chi, index);
             }
         }
@@ -450,10 +554,11 @@ impl LaneParams {
         let (cos_sigma, sin_sigma) = r.stroke_direction();
         let physical = model == Model::Physical;
         let nv = n_v.unwrap_or(1.0);
+        // The counts of the module documentation's table.
         let (c0, c1) = if n_v.is_some() {
-            (128.0, 18.0)
+            (192.0, 24.0)
         } else {
-            (64.0, 10.0)
+            (72.0, 14.0)
         };
         let inv_m2_at_normal = cos_sigma * cos_sigma / (r.m_par * r.m_par)
             + sin_sigma * sin_sigma / (r.m_perp * r.m_perp);
@@ -904,6 +1009,42 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    #[test]
+    fn dispersive_varnish_is_within_the_promise_and_matches_the_exact_path() {
+        use crate::model::{IndexSamples, SpectralTerms, Varnish, VarnishIndex};
+        let ps = pairs(3000, 0x5DEE_CE66_D1CE_4E5B);
+        let varnish = Varnish {
+            index: VarnishIndex::Cauchy {
+                a: 1.5,
+                b_um2: 0.01,
+            },
+        };
+        let samples = IndexSamples {
+            wavelengths_nm: vec![400.0, 550.0, 700.0],
+            n: vec![0.49, 0.96, 1.83],
+            kappa: vec![4.86, 6.69, 8.31],
+        };
+        let terms = SpectralTerms::new(&samples, Some(&varnish));
+        assert_eq!(terms.varnish_kind(), "dispersive");
+        let (n_v, indices) = terms.per_wavelength();
+        for model in [Model::Physical, Model::Paper] {
+            let r = Roughness::anisotropic(0.1, 0.3, 20.0);
+            let fits = indices.iter().map(|&i| FresnelFit::new(i)).collect();
+            let scene = FastScene::with_varnish(&r, model, n_v.clone(), &indices, fits);
+            let mut fast = vec![0.0; ps.len() * 3];
+            scene.evaluate(&ps, &scene.lanes(&ps), &mut fast);
+            let mut exact = vec![0.0; ps.len() * 3];
+            for (p, row) in ps.iter().zip(exact.chunks_mut(3)) {
+                scene.exact_row(p, row);
+                // exact_row is the exact path's value.
+                let mut want = [0.0; 3];
+                terms.accumulate(p, &r, model, 1.0, &mut want);
+                assert_eq!(row, &want[..]);
+            }
+            assert_within_promise(&fast, &exact, &format!("dispersive {model:?}"));
         }
     }
 
