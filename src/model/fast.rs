@@ -40,7 +40,9 @@ use std::f64::consts::PI;
 
 use super::brdf::{lobe, Model};
 use super::distribution::Roughness;
-use super::fresnel::{accumulate_fresnel_batch, fresnel, FresnelIndex};
+use super::fresnel::{
+    accumulate_fresnel_batch, dielectric_transmittance_over_cos, fresnel, FresnelIndex,
+};
 use super::fresnel_fit::{clenshaw, FresnelFit, F32_UNIT, MAX_DEGREE};
 use super::geometry::Pair;
 use super::{batch, fresnel_fit};
@@ -85,10 +87,15 @@ pub struct FastScene {
 /// by [`FastScene::lanes`] for that scene's roughness.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct FastPairs {
-    /// h∥, h⊥, h_z of h = L + E.
+    /// h∥, h⊥, h_z of h = L + E (under a constant varnish: of the refracted
+    /// pair).
     h: [Vec<f32>; 3],
     cos_light: Vec<f32>,
     cos_view: Vec<f32>,
+    /// Under a constant varnish only: the product of the two transmittance
+    /// factors (T_s T_i for the physical model, T_s T_i/(cos ψ cos θ) for
+    /// the paper's), computed in f64.
+    transmit: Vec<f32>,
 }
 
 impl FastPairs {
@@ -97,6 +104,7 @@ impl FastPairs {
         self.h.iter_mut().for_each(Vec::clear);
         self.cos_light.clear();
         self.cos_view.clear();
+        self.transmit.clear();
     }
 
     /// Number of pairs.
@@ -118,7 +126,12 @@ impl FastPairs {
                 &self.h[2][range.clone()],
             ],
             cos_light: &self.cos_light[range.clone()],
-            cos_view: &self.cos_view[range],
+            cos_view: &self.cos_view[range.clone()],
+            transmit: if self.transmit.is_empty() {
+                &[]
+            } else {
+                &self.transmit[range]
+            },
         }
     }
 }
@@ -145,12 +158,52 @@ fn round_lanes_dispatch((c, s): (f64, f64), pairs: &[Pair], out: [&mut [f32]; 5]
     }
 }
 
+/// [`round_lanes_dispatch`] for a constant varnish `n_v`: the pair
+/// refracted into the varnish and the transmittance factors, in f64, then
+/// rounded once each.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512dq+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "aarch64+neon"
+))]
+fn refract_lanes_dispatch(
+    (c, s): (f64, f64),
+    n_v: f64,
+    physical: bool,
+    pairs: &[Pair],
+    out: [&mut [f32]; 5],
+    transmit: &mut [f32],
+) {
+    let n = pairs.len();
+    let [h_par, h_perp, h_z, cos_l, cos_v] = out;
+    let (h_par, h_perp, h_z) = (&mut h_par[..n], &mut h_perp[..n], &mut h_z[..n]);
+    let (cos_l, cos_v, transmit) = (&mut cos_l[..n], &mut cos_v[..n], &mut transmit[..n]);
+    for i in 0..n {
+        let air = &pairs[i];
+        let p = air.refracted(n_v);
+        let [x, y, z] = p.h;
+        h_par[i] = (x * c + y * s) as f32;
+        h_perp[i] = (y * c - x * s) as f32;
+        h_z[i] = z as f32;
+        cos_l[i] = p.cos_light as f32;
+        cos_v[i] = p.cos_view as f32;
+        let t_l = dielectric_transmittance_over_cos(air.cos_light, n_v);
+        let t_v = dielectric_transmittance_over_cos(air.cos_view, n_v);
+        transmit[i] = if physical {
+            t_l * air.cos_light * t_v * air.cos_view
+        } else {
+            t_l * t_v
+        } as f32;
+    }
+}
+
 /// A borrowed run of [`FastPairs`] (a block).
 #[derive(Debug, Clone, Copy)]
 pub struct FastPairsSlice<'a> {
     h: [&'a [f32]; 3],
     cos_light: &'a [f32],
     cos_view: &'a [f32],
+    transmit: &'a [f32],
 }
 
 impl FastPairsSlice<'_> {
@@ -269,14 +322,11 @@ impl FastScene {
         let n_v: Vec<Option<f64>> = n_v.into_iter().map(|n| n.filter(|&n| n != 1.0)).collect();
         let constant = n_v.windows(2).all(|w| w[0] == w[1]);
         let params = if constant {
-            vec![LaneParams::new(
-                roughness,
-                model,
-                n_v.first().copied().flatten(),
-            )]
+            let n_v = n_v.first().copied().flatten();
+            vec![LaneParams::new(roughness, model, n_v, true)]
         } else {
             n_v.iter()
-                .map(|&n| LaneParams::new(roughness, model, n))
+                .map(|&n| LaneParams::new(roughness, model, n, false))
                 .collect()
         };
         let fit_bound = fits
@@ -397,17 +447,33 @@ impl FastScene {
         lanes.cos_light.resize(end, 0.0);
         lanes.cos_view.resize(end, 0.0);
         let [h_par, h_perp, h_z] = &mut lanes.h;
-        round_lanes_dispatch(
-            (c, s),
-            pairs,
-            [
-                &mut h_par[start..],
-                &mut h_perp[start..],
-                &mut h_z[start..],
-                &mut lanes.cos_light[start..],
-                &mut lanes.cos_view[start..],
-            ],
-        );
+        let columns = [
+            &mut h_par[start..],
+            &mut h_perp[start..],
+            &mut h_z[start..],
+            &mut lanes.cos_light[start..],
+            &mut lanes.cos_view[start..],
+        ];
+        match self.prerefracted() {
+            None => round_lanes_dispatch((c, s), pairs, columns),
+            Some(n_v) => {
+                lanes.transmit.resize(end, 0.0);
+                let physical = self.model == Model::Physical;
+                let transmit = &mut lanes.transmit[start..];
+                refract_lanes_dispatch((c, s), n_v, physical, pairs, columns, transmit);
+            }
+        }
+    }
+
+    /// The constant varnish index whose refraction the lanes' input carries
+    /// (computed in f64 by [`Self::extend_lanes`]); `None` for bare metal
+    /// and for a dispersive varnish, which the lanes refract themselves.
+    fn prerefracted(&self) -> Option<f64> {
+        if self.params.len() > 1 {
+            None
+        } else {
+            self.n_v.first().copied().flatten()
+        }
     }
 
     /// [`Self::evaluate_block`] under a dispersive varnish: the lanes, F and
@@ -527,6 +593,9 @@ pub fn for_each_needing_exact(upper: &[f32], largest_lower: f64, mut f: impl FnM
 #[derive(Debug, Clone, Copy)]
 struct LaneParams {
     physical: bool,
+    /// The lanes' input is the refracted pair (a constant varnish, see
+    /// [`FastScene::extend_lanes`]).
+    prerefracted: bool,
     /// 1/(n_v m∥), 1/(n_v m⊥) (n_v = 1 bare): the tangential scale of the
     /// exponent.
     inv_m_par: f32,
@@ -550,31 +619,46 @@ struct LaneParams {
 }
 
 impl LaneParams {
-    fn new(r: &Roughness, model: Model, n_v: Option<f64>) -> Self {
+    /// The constants for a varnish `n_v` (`None`: bare), which the lanes
+    /// refract themselves unless `prerefract` (then their input is the
+    /// refracted pair, its tangential part already over n_v).
+    fn new(r: &Roughness, model: Model, n_v: Option<f64>, prerefract: bool) -> Self {
         let (cos_sigma, sin_sigma) = r.stroke_direction();
         let physical = model == Model::Physical;
-        let nv = n_v.unwrap_or(1.0);
+        let prerefracted = prerefract && n_v.is_some();
         // The counts of the module documentation's table.
-        let (c0, c1) = if n_v.is_some() {
-            (192.0, 24.0)
+        let (c0, c1) = match (n_v.is_some(), prerefracted) {
+            (true, false) => (192.0, 24.0),
+            (true, true) => (80.0, 14.0),
+            (false, _) => (72.0, 14.0),
+        };
+        let n_v2_prefactor = n_v.map_or(1.0, |n| n * n);
+        // Refracted input carries its 1/n_v already.
+        let nv = if prerefracted {
+            1.0
         } else {
-            (72.0, 14.0)
+            n_v.unwrap_or(1.0)
         };
         let inv_m2_at_normal = cos_sigma * cos_sigma / (r.m_par * r.m_par)
             + sin_sigma * sin_sigma / (r.m_perp * r.m_perp);
         LaneParams {
             physical,
+            prerefracted,
             inv_m_par: (1.0 / (nv * r.m_par)) as f32,
             inv_m_perp: (1.0 / (nv * r.m_perp)) as f32,
             inv_n_v2: (1.0 / (nv * nv)) as f32,
-            n_v: n_v.unwrap_or(0.0) as f32,
+            n_v: if prerefracted {
+                0.0
+            } else {
+                n_v.unwrap_or(0.0) as f32
+            },
             n_v2_minus_1: ((nv - 1.0) * (nv + 1.0)) as f32,
             inv_n_v: (1.0 / nv) as f32,
             n_v2: (nv * nv) as f32,
             d_norm: (1.0 / (PI * r.m_par * r.m_perp)) as f32,
             inv_m2_at_normal: inv_m2_at_normal as f32,
             prefactor: if physical {
-                (0.25 / (nv * nv)) as f32
+                (0.25 / n_v2_prefactor) as f32
             } else {
                 (0.25 / PI) as f32
             },
@@ -673,9 +757,9 @@ fn transmittance_over_cos(p: &LaneParams, c: f32) -> f32 {
 /// One lane: the same equations as [`super::batch`]'s lobe (and so as
 /// [`super::brdf::lobe`]), in f32, with its bound β.
 #[inline(always)]
-fn lane<const VARNISHED: bool, const PHYSICAL: bool>(
+fn lane<const VARNISHED: bool, const PHYSICAL: bool, const PRE: bool>(
     p: &LaneParams,
-    [h_par, h_perp, h_z, cos_l_air, cos_v_air]: [f32; 5],
+    [h_par, h_perp, h_z, cos_l_air, cos_v_air, transmit]: [f32; 6],
 ) -> (f32, f32, f32) {
     // The tangential half vector in the stroke frame over n_v m∥, n_v m⊥.
     let (a, b) = (h_par * p.inv_m_par, h_perp * p.inv_m_perp);
@@ -713,7 +797,18 @@ fn lane<const VARNISHED: bool, const PHYSICAL: bool>(
     // 90° limit 4h_z/d₂ comes out (1/d₁ > 1e18 exceeds 4h_z/d₂ ≤ 8/h_z² once
     // h_z ≥ 1e-6; smaller h_z are flagged), and d₁ d₂ stays a normal f32.
     let four_h_z = 4.0 * h_z;
-    let geometric = if PHYSICAL || !VARNISHED {
+    let geometric = if PRE {
+        // Refracted input: the cosines and h_z are the varnish's, and the
+        // transmittance factors come computed.
+        if PHYSICAL {
+            let d1 = max(cos_l * cos_v, 1e-18);
+            let d2 = norm2 * max(cos_l, cos_v);
+            transmit * (min(d2, four_h_z * d1) / (d1 * d2))
+        } else {
+            let g = min(min(norm2, four_h_z * cos_v), four_h_z * cos_l) / select(valid, norm2, 1.0);
+            transmit * g
+        }
+    } else if PHYSICAL || !VARNISHED {
         let d1 = max(cos_l * cos_v, 1e-18);
         let d2 = norm2 * max(cos_l, cos_v);
         let g_ratio = min(d2, four_h_z * d1) / (d1 * d2);
@@ -749,11 +844,13 @@ fn lobes_dispatch<'a>(
     out: &mut LaneLobes,
     upper: &mut [f32],
 ) {
-    match (p.n_v > 1.0, p.physical) {
-        (true, true) => lobes_loop::<true, true>(p, fit_bound, lanes, out, upper),
-        (true, false) => lobes_loop::<true, false>(p, fit_bound, lanes, out, upper),
-        (false, true) => lobes_loop::<false, true>(p, fit_bound, lanes, out, upper),
-        (false, false) => lobes_loop::<false, false>(p, fit_bound, lanes, out, upper),
+    match (p.n_v > 1.0, p.physical, p.prerefracted) {
+        (true, true, _) => lobes_loop::<true, true, false>(p, fit_bound, lanes, out, upper),
+        (true, false, _) => lobes_loop::<true, false, false>(p, fit_bound, lanes, out, upper),
+        (false, true, true) => lobes_loop::<false, true, true>(p, fit_bound, lanes, out, upper),
+        (false, false, true) => lobes_loop::<false, false, true>(p, fit_bound, lanes, out, upper),
+        (false, true, false) => lobes_loop::<false, true, false>(p, fit_bound, lanes, out, upper),
+        (false, false, false) => lobes_loop::<false, false, false>(p, fit_bound, lanes, out, upper),
     }
 }
 
@@ -763,7 +860,7 @@ fn lobes_dispatch<'a>(
 /// values — scale·(1 + bound) since F ≤ 1; clamped exponents and underflow
 /// only overestimate — or is ∞ when nothing is known.
 #[inline(always)]
-fn lobes_loop<const VARNISHED: bool, const PHYSICAL: bool>(
+fn lobes_loop<const VARNISHED: bool, const PHYSICAL: bool, const PRE: bool>(
     p: &LaneParams,
     fit_bound: f64,
     lanes: FastPairsSlice<'_>,
@@ -775,6 +872,7 @@ fn lobes_loop<const VARNISHED: bool, const PHYSICAL: bool>(
     let [xs, ys, zs] = lanes.h;
     let (xs, ys, zs) = (&xs[..n], &ys[..n], &zs[..n]);
     let (ls, vs) = (&lanes.cos_light[..n], &lanes.cos_view[..n]);
+    let ts = if PRE { &lanes.transmit[..n] } else { &[][..] };
     let (scale, cos_chi, weight) = (
         &mut out.scale[..n],
         &mut out.cos_chi[..n],
@@ -782,7 +880,9 @@ fn lobes_loop<const VARNISHED: bool, const PHYSICAL: bool>(
     );
     let upper = &mut upper[..n];
     for i in 0..n {
-        let (s, c, beta) = lane::<VARNISHED, PHYSICAL>(p, [xs[i], ys[i], zs[i], ls[i], vs[i]]);
+        let t = if PRE { ts[i] } else { 1.0 };
+        let (s, c, beta) =
+            lane::<VARNISHED, PHYSICAL, PRE>(p, [xs[i], ys[i], zs[i], ls[i], vs[i], t]);
         let (w, u) = limits.certify(s, beta);
         scale[i] = s;
         cos_chi[i] = c;
@@ -839,36 +939,44 @@ fn fused_dispatch<'a>(
     out: &mut [f32],
     upper: &mut [f32],
 ) -> f32 {
-    match (p.n_v > 1.0, p.physical) {
-        (true, true) => fused_degree::<true, true>(p, fit_bound, fit, lanes, out, upper),
-        (true, false) => fused_degree::<true, false>(p, fit_bound, fit, lanes, out, upper),
-        (false, true) => fused_degree::<false, true>(p, fit_bound, fit, lanes, out, upper),
-        (false, false) => fused_degree::<false, false>(p, fit_bound, fit, lanes, out, upper),
+    let args = (p, fit_bound, fit, lanes, out, upper);
+    match (p.n_v > 1.0, p.physical, p.prerefracted) {
+        (true, true, _) => fused_degree::<true, true, false>(args),
+        (true, false, _) => fused_degree::<true, false, false>(args),
+        (false, true, true) => fused_degree::<false, true, true>(args),
+        (false, false, true) => fused_degree::<false, false, true>(args),
+        (false, true, false) => fused_degree::<false, true, false>(args),
+        (false, false, false) => fused_degree::<false, false, false>(args),
     }
 }
 
+/// The arguments of [`fused_dispatch`], passed on.
+type FusedArgs<'a, 'b> = (
+    &'a LaneParams,
+    f64,
+    &'a FresnelFit,
+    FastPairsSlice<'b>,
+    &'a mut [f32],
+    &'a mut [f32],
+);
+
 #[inline(always)]
-fn fused_degree<const VARNISHED: bool, const PHYSICAL: bool>(
-    p: &LaneParams,
-    fit_bound: f64,
-    fit: &FresnelFit,
-    lanes: FastPairsSlice<'_>,
-    out: &mut [f32],
-    upper: &mut [f32],
+fn fused_degree<const VARNISHED: bool, const PHYSICAL: bool, const PRE: bool>(
+    (p, fit_bound, fit, lanes, out, upper): FusedArgs<'_, '_>,
 ) -> f32 {
     let a = fit.coefficients();
     let limits = Limits::new(fit_bound);
     match fit.degree() {
-        8 => fused_loop::<VARNISHED, PHYSICAL, 8>(p, limits, a, lanes, out, upper),
-        12 => fused_loop::<VARNISHED, PHYSICAL, 12>(p, limits, a, lanes, out, upper),
-        16 => fused_loop::<VARNISHED, PHYSICAL, 16>(p, limits, a, lanes, out, upper),
-        24 => fused_loop::<VARNISHED, PHYSICAL, 24>(p, limits, a, lanes, out, upper),
-        _ => fused_loop::<VARNISHED, PHYSICAL, 32>(p, limits, a, lanes, out, upper),
+        8 => fused_loop::<VARNISHED, PHYSICAL, PRE, 8>(p, limits, a, lanes, out, upper),
+        12 => fused_loop::<VARNISHED, PHYSICAL, PRE, 12>(p, limits, a, lanes, out, upper),
+        16 => fused_loop::<VARNISHED, PHYSICAL, PRE, 16>(p, limits, a, lanes, out, upper),
+        24 => fused_loop::<VARNISHED, PHYSICAL, PRE, 24>(p, limits, a, lanes, out, upper),
+        _ => fused_loop::<VARNISHED, PHYSICAL, PRE, 32>(p, limits, a, lanes, out, upper),
     }
 }
 
 #[inline(always)]
-fn fused_loop<const VARNISHED: bool, const PHYSICAL: bool, const D: usize>(
+fn fused_loop<const VARNISHED: bool, const PHYSICAL: bool, const PRE: bool, const D: usize>(
     p: &LaneParams,
     limits: Limits,
     a: &[f32; MAX_DEGREE + 1],
@@ -880,10 +988,13 @@ fn fused_loop<const VARNISHED: bool, const PHYSICAL: bool, const D: usize>(
     let [xs, ys, zs] = lanes.h;
     let (xs, ys, zs) = (&xs[..n], &ys[..n], &zs[..n]);
     let (ls, vs) = (&lanes.cos_light[..n], &lanes.cos_view[..n]);
+    let ts = if PRE { &lanes.transmit[..n] } else { &[][..] };
     let (out, upper) = (&mut out[..n], &mut upper[..n]);
     let mut largest_bits = 0u32;
     for i in 0..n {
-        let (s, c, beta) = lane::<VARNISHED, PHYSICAL>(p, [xs[i], ys[i], zs[i], ls[i], vs[i]]);
+        let t = if PRE { ts[i] } else { 1.0 };
+        let (s, c, beta) =
+            lane::<VARNISHED, PHYSICAL, PRE>(p, [xs[i], ys[i], zs[i], ls[i], vs[i], t]);
         let (w, u) = limits.certify(s, beta);
         let v = s * clenshaw::<D>(a, c);
         out[i] = v;
