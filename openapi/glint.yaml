@@ -1531,8 +1531,9 @@ components:
         (`plan.fast.recomputed_geometries`), wavelengths whose F admits no
         series within its bound are evaluated exactly
         (`plan.fast.exact_wavelengths`). The fast path covers collimated
-        light with bare metal or a constant varnish and at least 4096
-        geometries; other requests run exactly and say why in
+        light (any varnish; a dispersive one has its lanes per wavelength
+        and a looser bound, so more of its values are recomputed) and at
+        least 4096 geometries; other requests run exactly and say why in
         `plan.precision_note`. Either way a `fast` answer carries f32
         numbers (the shortest decimal form of each f32 in JSON, `<f4` in
         `.npy`).
@@ -1838,7 +1839,7 @@ components:
         evaluation:
           type: string
           enum: [batch, per_geometry]
-          description: How the geometries were evaluated. `batch` — blocks of 512 geometries vectorised together (collimated light with no dispersive varnish, at 4 or fewer wavelengths, or at any number with `precision` `fast`); `per_geometry` — each geometry's spectrum (or integral) on its own, vectorised over wavelengths.
+          description: How the geometries were evaluated. `batch` — blocks of 512 geometries vectorised together (collimated light with no dispersive varnish at 4 or fewer wavelengths, or any collimated request with `precision` `fast`); `per_geometry` — each geometry's spectrum (or integral) on its own, vectorised over wavelengths.
         precision:
           type: string
           enum: [exact, fast]

@@ -22,7 +22,8 @@
 //! | scene     | C₀  | C₁ | where (first-order counts; each input rounds once, each operation once) |
 //! |-----------|-----|----|------------------------------------------------------------------------|
 //! | bare      | 72  | 14 | x: a = h∥/m∥ 3, a² 7, a² + b² 8, 1/h_z² 4, product 13. Value: exp 3, sec²θ_h 10, sec⁴ 21, D 27, G/(cos ψ cos θ) 19, prefactor and products 3, F's product 1: 50; the paper's 1/m(β)² adds 12 |
-//! | varnished | 192 | 24 | refraction 5 per cosine, h_z 6, h_z² 13, 1/h_z² 14 (x: 8 + 14 + 1 = 23); sec⁴ 59, D 65, G/(cos ψ cos θ) 53, the two transmittances T·cos 18 each, products 4: 159 |
+//! | constant varnish | 80 | 14 | as bare: the refracted pair and the transmittance product are computed in f64 and rounded once ([`FastPairs`]); the product adds 2 |
+//! | dispersive varnish | 192 | 24 | the lanes refract per wavelength: refraction 5 per cosine, h_z 6, h_z² 13, 1/h_z² 14 (x: 8 + 14 + 1 = 23); sec⁴ 59, D 65, G/(cos ψ cos θ) 53, the two transmittances T·cos 18 each, products 4: 159 |
 //!
 //! F adds its fit's bound ε_F (truncation, Clenshaw rounding and the
 //! sensitivity to cos χ's own error). A lane is *certified* when
