@@ -6,13 +6,15 @@
 //! ([`SpectralTerms`]), the geometry terms once per geometry (inside
 //! [`SpectralTerms::accumulate`]).
 
+use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Mutex, OnceLock};
 
 use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::model::fast::{self, FastPairs, FastScene, Scratch};
-use crate::model::fresnel::accumulate_fresnel_batch;
+use crate::model::fresnel::{accumulate_fresnel_batch, FresnelIndex};
 use crate::model::fresnel_fit::FresnelFit;
 use crate::model::geometry::in_plane_pairs;
 use crate::model::light::{evaluate_until, lobe_width_deg};
@@ -147,6 +149,55 @@ const SEQUENTIAL_MAX_SAMPLES: usize = 8192;
 /// which fewer geometries do not earn back.
 pub const FAST_MIN_GEOMETRIES: usize = 4096;
 
+/// Fits of F by relative index, kept across requests: fitting is ~18 µs a
+/// wavelength and print workflows repeat their metals and grids. Bounded
+/// (cleared when full, ~150 bytes an entry).
+fn fit_cache() -> &'static Mutex<FitCache> {
+    static CACHE: OnceLock<Mutex<FitCache>> = OnceLock::new();
+    CACHE.get_or_init(|| Mutex::new(HashMap::new()))
+}
+
+/// F's fit (or `None`: no series meets its bound) by [`FresnelIndex::key`].
+type FitCache = HashMap<(u64, u64), Option<FresnelFit>>;
+
+const FIT_CACHE_ENTRIES: usize = 16_384;
+
+/// The fits of `indices`: from the cache, the missing ones fitted across
+/// the pool and remembered.
+fn fits_of(indices: &[FresnelIndex]) -> Vec<Option<FresnelFit>> {
+    let mut fits: Vec<Option<Option<FresnelFit>>> = match fit_cache().lock() {
+        Ok(cache) => indices
+            .iter()
+            .map(|i| cache.get(&i.key()).cloned())
+            .collect(),
+        Err(_) => vec![None; indices.len()],
+    };
+    let missing: Vec<usize> = (0..indices.len()).filter(|&j| fits[j].is_none()).collect();
+    let fitted: Vec<Option<FresnelFit>> = if missing.len() > 1 {
+        missing
+            .par_iter()
+            .map(|&j| FresnelFit::new(indices[j]))
+            .collect()
+    } else {
+        missing
+            .iter()
+            .map(|&j| FresnelFit::new(indices[j]))
+            .collect()
+    };
+    if let Ok(mut cache) = fit_cache().lock() {
+        if cache.len() + fitted.len() > FIT_CACHE_ENTRIES {
+            cache.clear();
+        }
+        for (&j, fit) in missing.iter().zip(&fitted) {
+            cache.insert(indices[j].key(), fit.clone());
+        }
+    }
+    for (j, fit) in missing.into_iter().zip(fitted) {
+        fits[j] = Some(fit);
+    }
+    fits.into_iter().map(|f| f.flatten()).collect()
+}
+
 /// The pairs of a block of geometries, by the vectorised
 /// [`crate::model::geometry::in_plane_pairs`].
 fn block_pairs(geometries: &[Geometry], pairs: &mut Vec<Pair>) {
@@ -273,12 +324,7 @@ impl BrdfJob {
             return Err("below 4096 geometries the exact path is as fast (fitting F per wavelength does not pay off)");
         }
         let nl = indices.len();
-        // Fitting F is ~18 µs a wavelength: across the pool for many.
-        let fits = if nl > 1 {
-            indices.par_iter().map(|&i| FresnelFit::new(i)).collect()
-        } else {
-            indices.iter().map(|&i| FresnelFit::new(i)).collect()
-        };
+        let fits = fits_of(&indices);
         let scene = FastScene::with_varnish(
             &self.surface.roughness,
             self.surface.model,
@@ -422,5 +468,24 @@ impl BrdfJob {
         plan.compute_ms = started.elapsed().as_secs_f64() * 1e3;
         debug_assert!(values.iter().all(|v| v.is_finite() && *v >= 0.0));
         Ok(BrdfOutput { values, plan })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cached_fits_are_the_fits() {
+        let indices: Vec<FresnelIndex> = [(0.2, 3.0), (1.0, 0.0), (0.2, 3.0), (2.29, 3.37)]
+            .iter()
+            .map(|&(n, k)| FresnelIndex::new(n, k))
+            .collect();
+        let want: Vec<Option<FresnelFit>> = indices.iter().map(|&i| FresnelFit::new(i)).collect();
+        assert!(want[1].is_none(), "n = 1, κ = 0 has no fit");
+        // Fitted (and remembered), then from the cache.
+        assert_eq!(fits_of(&indices), want);
+        assert_eq!(fits_of(&indices), want);
+        assert!(fit_cache().lock().unwrap().contains_key(&indices[3].key()));
     }
 }

@@ -26,6 +26,11 @@ impl FresnelIndex {
         }
     }
 
+    /// The index's defining numbers by their bits, for caches keyed on it.
+    pub fn key(&self) -> (u64, u64) {
+        (self.u0.to_bits(), self.n_kappa.to_bits())
+    }
+
     /// The relative index (n + iκ)/n_v of a metal under a varnish of index
     /// `n_v` (MODEL.md §"Varnished metal"); exactly index-matched when
     /// n = n_v and κ = 0.
