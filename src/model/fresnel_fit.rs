@@ -37,6 +37,10 @@ pub const CHECK_POINTS: usize = 512;
 pub const COS_CHI_ULPS: f64 = 8.0;
 /// A fit is used only if its bound is at most this.
 pub const MAX_REL_ERROR: f64 = 6e-6;
+/// The bound a fit aims at: the lowest degree reaching it is taken (a tight
+/// ε_F leaves more of the lanes' budget to the lobe, so fewer lanes fall back
+/// to exact); failing that, the lowest within [`MAX_REL_ERROR`].
+pub const TARGET_REL_ERROR: f64 = 1.5e-6;
 
 /// f32 unit roundoff, 2⁻²⁴.
 pub const F32_UNIT: f64 = 1.0 / 16_777_216.0;
@@ -66,10 +70,17 @@ impl FresnelFit {
             .iter()
             .position(|&d| tail(d) <= 0.25 * MAX_REL_ERROR * f_min)
             .unwrap_or(DEGREES.len() - 1);
-        DEGREES[first..]
-            .iter()
-            .map(|&degree| Self::truncated(&full, degree, &checks))
-            .find(|fit| fit.rel_error_bound <= MAX_REL_ERROR)
+        let mut within_max = None;
+        for &degree in &DEGREES[first..] {
+            let fit = Self::truncated(&full, degree, &checks);
+            if fit.rel_error_bound <= TARGET_REL_ERROR {
+                return Some(fit);
+            }
+            if within_max.is_none() && fit.rel_error_bound <= MAX_REL_ERROR {
+                within_max = Some(fit);
+            }
+        }
+        within_max
     }
 
     /// The fit of exactly `degree` (one of [`DEGREES`]) whatever its bound —
