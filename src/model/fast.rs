@@ -21,9 +21,9 @@
 //!
 //! | scene     | C₀  | C₁ | where (first-order counts; each input rounds once, each operation once) |
 //! |-----------|-----|----|------------------------------------------------------------------------|
-//! | bare      | 72  | 14 | x: a = h∥/m∥ 3, a² 7, a² + b² 8, 1/h_z² 4, product 13. Value: exp 3, sec²θ_h 10, sec⁴ 21, D 27, G/(cos ψ cos θ) 19, prefactor and products 3, F's product 1: 50; the paper's 1/m(β)² adds 12 |
-//! | constant varnish | 80 | 14 | as bare: the refracted pair and the transmittance product are computed in f64 and rounded once ([`FastPairs`]); the product adds 2 |
-//! | dispersive varnish | 192 | 24 | the lanes refract per wavelength: refraction 5 per cosine, h_z 6, h_z² 13, 1/h_z² 14 (x: 8 + 14 + 1 = 23); sec⁴ 59, D 65, G/(cos ψ cos θ) 53, the two transmittances T·cos 18 each, products 4: 159 |
+//! | bare      | 72  | 2  | x is computed in f64 and rounded once ([`FastPairs`]): 1. Value: exp 3, sec²θ_h 10, sec⁴ 21, D 27, G/(cos ψ cos θ) 19, prefactor and products 3, F's product 1: 50; the paper's 1/m(β)² adds 12 |
+//! | constant varnish | 80 | 2 | as bare: the refracted pair, its x and the transmittance product are computed in f64 and rounded once; the product adds 2 |
+//! | dispersive varnish | 192 | 24 | the lanes refract, and compute x, per wavelength: refraction 5 per cosine, h_z 6, h_z² 13, 1/h_z² 14, a = h∥/(n_v m∥) 3, a² 7, a² + b² 8 (x: 8 + 14 + 1 = 23); sec⁴ 59, D 65, G/(cos ψ cos θ) 53, the two transmittances T·cos 18 each, products 4: 159 |
 //!
 //! F adds its fit's bound ε_F (truncation, Clenshaw rounding and the
 //! sensitivity to cos χ's own error). A lane is *certified* when
@@ -97,6 +97,9 @@ pub struct FastPairs {
     /// factors (T_s T_i for the physical model, T_s T_i/(cos ψ cos θ) for
     /// the paper's), computed in f64.
     transmit: Vec<f32>,
+    /// The Beckmann exponent x, computed in f64 (all but a dispersive
+    /// varnish, whose lanes refract, and so compute x, per wavelength).
+    exponent: Vec<f32>,
 }
 
 impl FastPairs {
@@ -106,6 +109,7 @@ impl FastPairs {
         self.cos_light.clear();
         self.cos_view.clear();
         self.transmit.clear();
+        self.exponent.clear();
     }
 
     /// Number of pairs.
@@ -131,7 +135,12 @@ impl FastPairs {
             transmit: if self.transmit.is_empty() {
                 &[]
             } else {
-                &self.transmit[range]
+                &self.transmit[range.clone()]
+            },
+            exponent: if self.exponent.is_empty() {
+                &[]
+            } else {
+                &self.exponent[range]
             },
         }
     }
@@ -198,6 +207,34 @@ fn refract_lanes_dispatch(
     }
 }
 
+/// The Beckmann exponent of each pair in f64, (h∥²/m∥² + h⊥²/m⊥²)/h_z² of
+/// the pair refracted into a varnish `n_v` if any, rounded once.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512dq+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "aarch64+neon"
+))]
+fn exponent_dispatch(
+    (c, s): (f64, f64),
+    (inv_m_par, inv_m_perp): (f64, f64),
+    n_v: Option<f64>,
+    pairs: &[Pair],
+    out: &mut [f32],
+) {
+    let n = pairs.len();
+    let out = &mut out[..n];
+    for i in 0..n {
+        let p = match n_v {
+            Some(n_v) => pairs[i].refracted(n_v),
+            None => pairs[i],
+        };
+        let [x, y, z] = p.h;
+        let a = (x * c + y * s) * inv_m_par;
+        let b = (y * c - x * s) * inv_m_perp;
+        out[i] = ((a * a + b * b) / (z * z)) as f32;
+    }
+}
+
 /// A borrowed run of [`FastPairs`] (a block).
 #[derive(Debug, Clone, Copy)]
 pub struct FastPairsSlice<'a> {
@@ -205,6 +242,7 @@ pub struct FastPairsSlice<'a> {
     cos_light: &'a [f32],
     cos_view: &'a [f32],
     transmit: &'a [f32],
+    exponent: &'a [f32],
 }
 
 impl FastPairsSlice<'_> {
@@ -464,6 +502,14 @@ impl FastScene {
                 refract_lanes_dispatch((c, s), n_v, physical, pairs, columns, transmit);
             }
         }
+        if self.params.len() == 1 {
+            // x in f64 from the (refracted) pair: the lanes then round it once
+            // instead of carrying 13 roundings into e^−x.
+            lanes.exponent.resize(end, 0.0);
+            let inv_m = (1.0 / self.roughness.m_par, 1.0 / self.roughness.m_perp);
+            let n_v = self.prerefracted();
+            exponent_dispatch((c, s), inv_m, n_v, pairs, &mut lanes.exponent[start..]);
+        }
     }
 
     /// The constant varnish index whose refraction the lanes' input carries
@@ -630,8 +676,8 @@ impl LaneParams {
         // The counts of the module documentation's table.
         let (c0, c1) = match (n_v.is_some(), prerefracted) {
             (true, false) => (192.0, 24.0),
-            (true, true) => (80.0, 14.0),
-            (false, _) => (72.0, 14.0),
+            (true, true) => (80.0, 2.0),
+            (false, _) => (72.0, 2.0),
         };
         let n_v2_prefactor = n_v.map_or(1.0, |n| n * n);
         // Refracted input carries its 1/n_v already.
@@ -760,7 +806,7 @@ fn transmittance_over_cos(p: &LaneParams, c: f32) -> f32 {
 #[inline(always)]
 fn lane<const VARNISHED: bool, const PHYSICAL: bool, const PRE: bool>(
     p: &LaneParams,
-    [h_par, h_perp, h_z, cos_l_air, cos_v_air, transmit]: [f32; 6],
+    [h_par, h_perp, h_z, cos_l_air, cos_v_air, transmit, exponent]: [f32; 7],
 ) -> (f32, f32, f32) {
     // The tangential half vector in the stroke frame over n_v m∥, n_v m⊥.
     let (a, b) = (h_par * p.inv_m_par, h_perp * p.inv_m_perp);
@@ -777,7 +823,12 @@ fn lane<const VARNISHED: bool, const PHYSICAL: bool, const PRE: bool>(
     let inv_h_z2 = 1.0 / select(valid, h_z2, 1.0);
     let norm2 = t2 + h_z2;
     let weighted = a.mul_add(a, b * b);
-    let x = weighted * inv_h_z2;
+    // x from the input (computed in f64) unless the lanes refract.
+    let x = if VARNISHED {
+        weighted * inv_h_z2
+    } else {
+        exponent
+    };
     let sec2 = norm2 * inv_h_z2;
     let d_factor = if PHYSICAL {
         p.d_norm
@@ -874,6 +925,11 @@ fn lobes_loop<const VARNISHED: bool, const PHYSICAL: bool, const PRE: bool>(
     let (xs, ys, zs) = (&xs[..n], &ys[..n], &zs[..n]);
     let (ls, vs) = (&lanes.cos_light[..n], &lanes.cos_view[..n]);
     let ts = if PRE { &lanes.transmit[..n] } else { &[][..] };
+    let es = if VARNISHED {
+        &[][..]
+    } else {
+        &lanes.exponent[..n]
+    };
     let (scale, cos_chi, weight) = (
         &mut out.scale[..n],
         &mut out.cos_chi[..n],
@@ -882,8 +938,9 @@ fn lobes_loop<const VARNISHED: bool, const PHYSICAL: bool, const PRE: bool>(
     let upper = &mut upper[..n];
     for i in 0..n {
         let t = if PRE { ts[i] } else { 1.0 };
-        let (s, c, beta) =
-            lane::<VARNISHED, PHYSICAL, PRE>(p, [xs[i], ys[i], zs[i], ls[i], vs[i], t]);
+        let x = if VARNISHED { 0.0 } else { es[i] };
+        let inputs = [xs[i], ys[i], zs[i], ls[i], vs[i], t, x];
+        let (s, c, beta) = lane::<VARNISHED, PHYSICAL, PRE>(p, inputs);
         let (w, u) = limits.certify(s, beta);
         scale[i] = s;
         cos_chi[i] = c;
@@ -990,12 +1047,18 @@ fn fused_loop<const VARNISHED: bool, const PHYSICAL: bool, const PRE: bool, cons
     let (xs, ys, zs) = (&xs[..n], &ys[..n], &zs[..n]);
     let (ls, vs) = (&lanes.cos_light[..n], &lanes.cos_view[..n]);
     let ts = if PRE { &lanes.transmit[..n] } else { &[][..] };
+    let es = if VARNISHED {
+        &[][..]
+    } else {
+        &lanes.exponent[..n]
+    };
     let (out, upper) = (&mut out[..n], &mut upper[..n]);
     let mut largest_bits = 0u32;
     for i in 0..n {
         let t = if PRE { ts[i] } else { 1.0 };
-        let (s, c, beta) =
-            lane::<VARNISHED, PHYSICAL, PRE>(p, [xs[i], ys[i], zs[i], ls[i], vs[i], t]);
+        let x = if VARNISHED { 0.0 } else { es[i] };
+        let inputs = [xs[i], ys[i], zs[i], ls[i], vs[i], t, x];
+        let (s, c, beta) = lane::<VARNISHED, PHYSICAL, PRE>(p, inputs);
         let (w, u) = limits.certify(s, beta);
         let v = s * clenshaw::<D>(a, c);
         out[i] = v;
