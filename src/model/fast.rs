@@ -35,7 +35,7 @@
 //! counting and the fit's sampled bound go — the margin between
 //! [`LANE_BUDGET`] and [`REL_ERROR`] is for what they leave out — and
 //! `tests/fast.rs`, the property tests and the stability suite check it
-//! (the largest error seen is a tenth of the promise).
+//! (the largest error seen is a sixteenth of the promise).
 
 use std::f64::consts::PI;
 
