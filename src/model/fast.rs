@@ -152,19 +152,30 @@ impl FastPairs {
     "x86_64+avx2+fma",
     "aarch64+neon"
 ))]
-fn round_lanes_dispatch((c, s): (f64, f64), pairs: &[Pair], out: [&mut [f32]; 5]) {
+fn round_lanes_dispatch(
+    (c, s): (f64, f64),
+    inv_m: (f64, f64),
+    pairs: &[Pair],
+    out: [&mut [f32]; 5],
+    exponent: Option<&mut [f32]>,
+) {
     let n = pairs.len();
     let [h_par, h_perp, h_z, cos_l, cos_v] = out;
     let (h_par, h_perp, h_z) = (&mut h_par[..n], &mut h_perp[..n], &mut h_z[..n]);
     let (cos_l, cos_v) = (&mut cos_l[..n], &mut cos_v[..n]);
+    let mut exponent = exponent.map(|e| &mut e[..n]);
     for i in 0..n {
         let p = &pairs[i];
         let [x, y, z] = p.h;
-        h_par[i] = (x * c + y * s) as f32;
-        h_perp[i] = (y * c - x * s) as f32;
+        let (hp, hq) = (x * c + y * s, y * c - x * s);
+        h_par[i] = hp as f32;
+        h_perp[i] = hq as f32;
         h_z[i] = z as f32;
         cos_l[i] = p.cos_light as f32;
         cos_v[i] = p.cos_view as f32;
+        if let Some(e) = exponent.as_deref_mut() {
+            e[i] = exponent_f64(hp, hq, z, inv_m);
+        }
     }
 }
 
@@ -178,23 +189,27 @@ fn round_lanes_dispatch((c, s): (f64, f64), pairs: &[Pair], out: [&mut [f32]; 5]
 ))]
 fn refract_lanes_dispatch(
     (c, s): (f64, f64),
-    n_v: f64,
-    physical: bool,
+    inv_m: (f64, f64),
+    (n_v, physical): (f64, bool),
     pairs: &[Pair],
     out: [&mut [f32]; 5],
     transmit: &mut [f32],
+    exponent: &mut [f32],
 ) {
     let n = pairs.len();
     let [h_par, h_perp, h_z, cos_l, cos_v] = out;
     let (h_par, h_perp, h_z) = (&mut h_par[..n], &mut h_perp[..n], &mut h_z[..n]);
     let (cos_l, cos_v, transmit) = (&mut cos_l[..n], &mut cos_v[..n], &mut transmit[..n]);
+    let exponent = &mut exponent[..n];
     for i in 0..n {
         let air = &pairs[i];
         let p = air.refracted(n_v);
         let [x, y, z] = p.h;
-        h_par[i] = (x * c + y * s) as f32;
-        h_perp[i] = (y * c - x * s) as f32;
+        let (hp, hq) = (x * c + y * s, y * c - x * s);
+        h_par[i] = hp as f32;
+        h_perp[i] = hq as f32;
         h_z[i] = z as f32;
+        exponent[i] = exponent_f64(hp, hq, z, inv_m);
         cos_l[i] = p.cos_light as f32;
         cos_v[i] = p.cos_view as f32;
         let t_l = dielectric_transmittance_over_cos(air.cos_light, n_v);
@@ -207,32 +222,12 @@ fn refract_lanes_dispatch(
     }
 }
 
-/// The Beckmann exponent of each pair in f64, (h∥²/m∥² + h⊥²/m⊥²)/h_z² of
-/// the pair refracted into a varnish `n_v` if any, rounded once.
-#[multiversion::multiversion(targets(
-    "x86_64+avx512f+avx512dq+avx512vl+avx2+fma",
-    "x86_64+avx2+fma",
-    "aarch64+neon"
-))]
-fn exponent_dispatch(
-    (c, s): (f64, f64),
-    (inv_m_par, inv_m_perp): (f64, f64),
-    n_v: Option<f64>,
-    pairs: &[Pair],
-    out: &mut [f32],
-) {
-    let n = pairs.len();
-    let out = &mut out[..n];
-    for i in 0..n {
-        let p = match n_v {
-            Some(n_v) => pairs[i].refracted(n_v),
-            None => pairs[i],
-        };
-        let [x, y, z] = p.h;
-        let a = (x * c + y * s) * inv_m_par;
-        let b = (y * c - x * s) * inv_m_perp;
-        out[i] = ((a * a + b * b) / (z * z)) as f32;
-    }
+/// The Beckmann exponent (h∥²/m∥² + h⊥²/m⊥²)/h_z² in f64, of the pair as
+/// the lanes see it (rotated, refracted if need be).
+#[inline(always)]
+fn exponent_f64(h_par: f64, h_perp: f64, h_z: f64, (inv_m_par, inv_m_perp): (f64, f64)) -> f32 {
+    let (a, b) = (h_par * inv_m_par, h_perp * inv_m_perp);
+    ((a * a + b * b) / (h_z * h_z)) as f32
 }
 
 /// A borrowed run of [`FastPairs`] (a block).
@@ -493,22 +488,33 @@ impl FastScene {
             &mut lanes.cos_light[start..],
             &mut lanes.cos_view[start..],
         ];
+        // x in f64 from the (refracted) pair, unless the lanes refract per
+        // wavelength: they then round it once instead of carrying 13
+        // roundings into e^−x.
+        let inv_m = (1.0 / self.roughness.m_par, 1.0 / self.roughness.m_perp);
+        let exponent = if self.params.len() == 1 {
+            lanes.exponent.resize(end, 0.0);
+            Some(&mut lanes.exponent[start..])
+        } else {
+            None
+        };
         match self.prerefracted() {
-            None => round_lanes_dispatch((c, s), pairs, columns),
+            None => round_lanes_dispatch((c, s), inv_m, pairs, columns, exponent),
             Some(n_v) => {
                 lanes.transmit.resize(end, 0.0);
                 let physical = self.model == Model::Physical;
                 let transmit = &mut lanes.transmit[start..];
-                refract_lanes_dispatch((c, s), n_v, physical, pairs, columns, transmit);
+                let exponent = exponent.expect("a constant varnish has one set of constants");
+                refract_lanes_dispatch(
+                    (c, s),
+                    inv_m,
+                    (n_v, physical),
+                    pairs,
+                    columns,
+                    transmit,
+                    exponent,
+                );
             }
-        }
-        if self.params.len() == 1 {
-            // x in f64 from the (refracted) pair: the lanes then round it once
-            // instead of carrying 13 roundings into e^−x.
-            lanes.exponent.resize(end, 0.0);
-            let inv_m = (1.0 / self.roughness.m_par, 1.0 / self.roughness.m_perp);
-            let n_v = self.prerefracted();
-            exponent_dispatch((c, s), inv_m, n_v, pairs, &mut lanes.exponent[start..]);
         }
     }
 
