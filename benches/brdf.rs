@@ -338,11 +338,10 @@ fn fast_bench(c: &mut Criterion) {
             .map(|i| FresnelIndex::new(0.2 + 0.001 * i as f64, 3.0))
             .collect();
         let scene = FastScene::new(&roughness, Model::Physical, None, &indices);
-        let lanes = scene.lanes(&pairs);
         let mut out = vec![0.0; pairs.len() * count];
         g.throughput(Throughput::Elements((pairs.len() * count) as u64));
         g.bench_function(format!("lanes_{count}lambda"), |b| {
-            b.iter(|| black_box(scene.evaluate(&pairs, &lanes, &mut out)))
+            b.iter(|| black_box(scene.evaluate(&pairs, &mut out)))
         });
     }
     g.throughput(Throughput::Elements(1));

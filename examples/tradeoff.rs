@@ -243,10 +243,9 @@ fn precision_settings() -> Vec<Setting> {
         )
     }));
     for (label, scene) in scenes {
-        let lanes = scene.lanes(&pairs);
         let mut fast = vec![0.0; pairs.len()];
         let t = seconds(|| {
-            scene.evaluate(&pairs, &lanes, &mut fast);
+            scene.evaluate(&pairs, &mut fast);
         });
         out.push(Setting {
             family: "precision (1 λ)",

@@ -12,7 +12,7 @@ use serde_json::{json, Value};
 
 use crate::api::color::{color_response, Format};
 use crate::api::Limits;
-use crate::model::fast::{self, FastPairs, FastScene};
+use crate::model::fast::{self, FastScene};
 use crate::model::fresnel::FresnelIndex;
 use crate::model::geometry::uniform_pairs;
 use crate::model::{batch, IndexSamples, Model, Pair, Roughness, SpectralTerms, Surface};
@@ -98,21 +98,18 @@ fn fast_samples_per_s(pairs: &[Pair], duration: Duration) -> (f64, f64, usize) {
     let s = surface();
     let (n_v, indices) = terms.batch_parts().expect("bare metal");
     let scene = FastScene::new(&s.roughness, s.model, n_v, &indices);
-    // The lanes read f32 structure-of-arrays (as the peer's do).
+    // Timed from the same f64 pairs as exact: preparing each block's lanes
+    // (the rotation, the exponent in f64, the rounding to f32) is part of it.
     let chunk = 4096;
-    let lanes: Vec<FastPairs> = pairs.chunks(chunk).map(|p| scene.lanes(p)).collect();
     let rounds = rate(duration, || {
-        pairs
-            .par_chunks(chunk)
-            .zip(&lanes)
-            .for_each(|(block, lanes)| {
-                let mut out = vec![0.0; block.len()];
-                scene.evaluate(block, lanes, &mut out);
-                std::hint::black_box(&out);
-            });
+        pairs.par_chunks(chunk).for_each(|block| {
+            let mut out = vec![0.0; block.len()];
+            scene.evaluate(block, &mut out);
+            std::hint::black_box(&out);
+        });
     });
     let mut fast = vec![0.0; pairs.len()];
-    let recomputed = scene.evaluate(pairs, &scene.lanes(pairs), &mut fast);
+    let recomputed = scene.evaluate(pairs, &mut fast);
     let mut exact = vec![0.0; pairs.len()];
     batch::accumulate_one_wavelength(pairs, &s.roughness, s.model, n_v, indices[0], &mut exact);
     (

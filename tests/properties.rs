@@ -167,7 +167,7 @@ proptest! {
             .collect();
         let nl = indices.len();
         let mut fast = vec![0.0; pairs.len() * nl];
-        scene.evaluate(&pairs, &scene.lanes(&pairs), &mut fast);
+        scene.evaluate(&pairs, &mut fast);
         let mut exact = vec![0.0; pairs.len() * nl];
         for (p, row) in pairs.iter().zip(exact.chunks_mut(nl)) {
             scene.exact_row(p, row);

@@ -400,7 +400,7 @@ fn fast_path_keeps_its_promise_at_adversarial_points() {
                     let index = FresnelIndex::relative(n, k, n_v.unwrap_or(1.0));
                     let scene = FastScene::new(&roughness, model, n_v, &[index]);
                     let mut fast = vec![0.0; pairs.len()];
-                    scene.evaluate(&pairs, &scene.lanes(&pairs), &mut fast);
+                    scene.evaluate(&pairs, &mut fast);
                     let reference: Vec<f64> = geometries
                         .iter()
                         .map(|&(psi, theta, phi)| {

@@ -82,10 +82,12 @@ pub struct FastScene {
 }
 
 /// The lanes' input: pairs in the stroke frame of the roughness (h∥, h⊥,
-/// h_z, cos ψ, cos θ, the rotation done in f64), every component rounded
-/// once to f32, structure-of-arrays: 20 bytes a pair, each component
-/// contiguous so that a vector of them loads without transposition. Made
-/// by [`FastScene::lanes`] for that scene's roughness.
+/// h_z, cos ψ, cos θ, the rotation done in f64), and what else the scene
+/// lets be computed in f64 (the Beckmann exponent; under a constant
+/// varnish the refraction and the transmittances), every component rounded
+/// once to f32, structure-of-arrays: 24 bytes a pair (28 under a constant
+/// varnish), each component contiguous so that a vector of them loads
+/// without transposition. Made by [`FastScene::lanes`] for that scene.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct FastPairs {
     /// h∥, h⊥, h_z of h = L + E (under a constant varnish: of the refracted
@@ -592,28 +594,26 @@ impl FastScene {
         }
     }
 
-    /// All of `pairs` in one thread: blocks, then the exact recomputation
+    /// All of `pairs` in one thread: blocks (their lanes prepared as they
+    /// come), then the exact recomputation
     /// of every uncertain geometry not provably negligible. Returns how many
     /// were recomputed. (The engine does the same across its pool.)
-    pub fn evaluate(&self, pairs: &[Pair], lanes: &FastPairs, out: &mut [f64]) -> usize {
+    pub fn evaluate(&self, pairs: &[Pair], out: &mut [f64]) -> usize {
         let (n, nl) = (pairs.len(), self.indices.len());
-        debug_assert_eq!(lanes.len(), n);
         let mut upper = vec![0.0f32; n];
         let mut scratch = Scratch::default();
+        // The lanes of one block at a time, reused: they stay in L1.
+        let mut lanes = FastPairs::default();
         let mut largest_lower = 0.0f64;
-        for ((start, values), upper) in (0..n)
-            .step_by(BLOCK)
+        for ((block, values), upper) in pairs
+            .chunks(BLOCK)
             .zip(out.chunks_mut(BLOCK * nl))
             .zip(upper.chunks_mut(BLOCK))
         {
-            let end = (start + BLOCK).min(n);
-            let lower = self.evaluate_block(
-                &pairs[start..end],
-                lanes.slice(start..end),
-                values,
-                upper,
-                &mut scratch,
-            );
+            lanes.clear();
+            self.extend_lanes(&mut lanes, block);
+            let slice = lanes.slice(0..block.len());
+            let lower = self.evaluate_block(block, slice, values, upper, &mut scratch);
             largest_lower = largest_lower.max(lower);
         }
         let mut recomputed = 0;
@@ -1177,7 +1177,7 @@ mod tests {
                         let scene = FastScene::new(&r, model, n_v, &indices);
                         let nl = indices.len();
                         let mut fast = vec![0.0; ps.len() * nl];
-                        scene.evaluate(&ps, &scene.lanes(&ps), &mut fast);
+                        scene.evaluate(&ps, &mut fast);
                         let mut exact = vec![0.0; ps.len() * nl];
                         for (p, row) in ps.iter().zip(exact.chunks_mut(nl)) {
                             scene.exact_row(p, row);
@@ -1216,7 +1216,7 @@ mod tests {
             let fits = indices.iter().map(|&i| FresnelFit::new(i)).collect();
             let scene = FastScene::with_varnish(&r, model, n_v.clone(), &indices, fits);
             let mut fast = vec![0.0; ps.len() * 3];
-            scene.evaluate(&ps, &scene.lanes(&ps), &mut fast);
+            scene.evaluate(&ps, &mut fast);
             let mut exact = vec![0.0; ps.len() * 3];
             for (p, row) in ps.iter().zip(exact.chunks_mut(3)) {
                 scene.exact_row(p, row);
