@@ -15,7 +15,7 @@
 //! The lobe (everything but F) is evaluated in f32 from the components of
 //! the f64 [`Pair`], rotated into the stroke frame in f64 and rounded once
 //! ([`FastPairs`]). Counting first-order roundings of u = 2⁻²⁴ through the
-//! operations of [`lane`] gives a relative bound β = (C₀ + C₁x)·u per lane,
+//! operations of `lane` gives a relative bound β = (C₀ + C₁x)·u per lane,
 //! x being the Beckmann exponent (its relative error C₁u becomes an absolute
 //! error C₁u·x of the exponent, and so a relative error of e^−x):
 //!
@@ -87,7 +87,7 @@ pub struct FastScene {
 /// varnish the refraction and the transmittances), every component rounded
 /// once to f32, structure-of-arrays: 24 bytes a pair (28 under a constant
 /// varnish), each component contiguous so that a vector of them loads
-/// without transposition. Made by [`FastScene::lanes`] for that scene.
+/// without transposition. Made by [`FastScene::extend_lanes`] for that scene.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct FastPairs {
     /// h∥, h⊥, h_z of h = L + E (under a constant varnish: of the refracted
@@ -463,13 +463,6 @@ impl FastScene {
             }
         }
         largest_lower
-    }
-
-    /// The lanes of `pairs` for this scene.
-    pub fn lanes(&self, pairs: &[Pair]) -> FastPairs {
-        let mut lanes = FastPairs::default();
-        self.extend_lanes(&mut lanes, pairs);
-        lanes
     }
 
     /// Appends the lanes of `pairs` to `lanes`.
