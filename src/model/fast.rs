@@ -905,6 +905,46 @@ fn lobes_dispatch<'a>(
     }
 }
 
+/// A block's lane inputs, each column cut to the block's length (so that
+/// indexing them needs no bounds checks in the lane loops); the transmittance
+/// product and the exponent only where the scene has them.
+struct Columns<'a, const VARNISHED: bool, const PRE: bool> {
+    h: [&'a [f32]; 3],
+    cos_light: &'a [f32],
+    cos_view: &'a [f32],
+    transmit: &'a [f32],
+    exponent: &'a [f32],
+}
+
+impl<'a, const VARNISHED: bool, const PRE: bool> Columns<'a, VARNISHED, PRE> {
+    #[inline(always)]
+    fn new(lanes: FastPairsSlice<'a>) -> Self {
+        let n = lanes.len();
+        let [xs, ys, zs] = lanes.h;
+        Columns {
+            h: [&xs[..n], &ys[..n], &zs[..n]],
+            cos_light: &lanes.cos_light[..n],
+            cos_view: &lanes.cos_view[..n],
+            transmit: if PRE { &lanes.transmit[..n] } else { &[] },
+            exponent: if VARNISHED { &[] } else { &lanes.exponent[..n] },
+        }
+    }
+
+    /// The inputs of [`lane`] for lane `i`.
+    #[inline(always)]
+    fn at(&self, i: usize) -> [f32; 7] {
+        [
+            self.h[0][i],
+            self.h[1][i],
+            self.h[2][i],
+            self.cos_light[i],
+            self.cos_view[i],
+            if PRE { self.transmit[i] } else { 1.0 },
+            if VARNISHED { 0.0 } else { self.exponent[i] },
+        ]
+    }
+}
+
 /// The lanes, and their certification: a lane is certified when its bound
 /// β + ε_F is within [`LANE_BUDGET`] and its lobe is exactly zero or a
 /// normal f32 away from underflow. Otherwise `upper` bounds its exact
@@ -920,15 +960,7 @@ fn lobes_loop<const VARNISHED: bool, const PHYSICAL: bool, const PRE: bool>(
 ) {
     let limits = Limits::new(fit_bound);
     let n = lanes.len();
-    let [xs, ys, zs] = lanes.h;
-    let (xs, ys, zs) = (&xs[..n], &ys[..n], &zs[..n]);
-    let (ls, vs) = (&lanes.cos_light[..n], &lanes.cos_view[..n]);
-    let ts = if PRE { &lanes.transmit[..n] } else { &[][..] };
-    let es = if VARNISHED {
-        &[][..]
-    } else {
-        &lanes.exponent[..n]
-    };
+    let columns = Columns::<VARNISHED, PRE>::new(lanes);
     let (scale, cos_chi, weight) = (
         &mut out.scale[..n],
         &mut out.cos_chi[..n],
@@ -936,10 +968,7 @@ fn lobes_loop<const VARNISHED: bool, const PHYSICAL: bool, const PRE: bool>(
     );
     let upper = &mut upper[..n];
     for i in 0..n {
-        let t = if PRE { ts[i] } else { 1.0 };
-        let x = if VARNISHED { 0.0 } else { es[i] };
-        let inputs = [xs[i], ys[i], zs[i], ls[i], vs[i], t, x];
-        let (s, c, beta) = lane::<VARNISHED, PHYSICAL, PRE>(p, inputs);
+        let (s, c, beta) = lane::<VARNISHED, PHYSICAL, PRE>(p, columns.at(i));
         let (w, u) = limits.certify(s, beta);
         scale[i] = s;
         cos_chi[i] = c;
@@ -1042,22 +1071,11 @@ fn fused_loop<const VARNISHED: bool, const PHYSICAL: bool, const PRE: bool, cons
     upper: &mut [f32],
 ) -> f32 {
     let n = lanes.len();
-    let [xs, ys, zs] = lanes.h;
-    let (xs, ys, zs) = (&xs[..n], &ys[..n], &zs[..n]);
-    let (ls, vs) = (&lanes.cos_light[..n], &lanes.cos_view[..n]);
-    let ts = if PRE { &lanes.transmit[..n] } else { &[][..] };
-    let es = if VARNISHED {
-        &[][..]
-    } else {
-        &lanes.exponent[..n]
-    };
+    let columns = Columns::<VARNISHED, PRE>::new(lanes);
     let (out, upper) = (&mut out[..n], &mut upper[..n]);
     let mut largest_bits = 0u32;
     for i in 0..n {
-        let t = if PRE { ts[i] } else { 1.0 };
-        let x = if VARNISHED { 0.0 } else { es[i] };
-        let inputs = [xs[i], ys[i], zs[i], ls[i], vs[i], t, x];
-        let (s, c, beta) = lane::<VARNISHED, PHYSICAL, PRE>(p, inputs);
+        let (s, c, beta) = lane::<VARNISHED, PHYSICAL, PRE>(p, columns.at(i));
         let (w, u) = limits.certify(s, beta);
         let v = s * clenshaw::<D>(a, c);
         out[i] = v;
