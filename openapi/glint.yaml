@@ -185,7 +185,7 @@ paths:
         The body is read as JSON whatever its `Content-Type`. The response is
         `application/json`, or, with `?format=npy` or `Accept:
         application/x-npy`, one NumPy `.npy` array (format 1.0, `<f8`, or
-        `<f4` for `precision: "fast"`, C order) of shape (geometries,
+        `<f4` where `plan.value_type` is `float32`, C order) of shape (geometries,
         wavelengths) in request order, the wavelengths in the header
         `X-Glint-Wavelengths-Nm` (comma-separated) and the plan as JSON in
         `X-Glint-Plan`; `varnish_specular` is only in the JSON form. Large
@@ -1536,7 +1536,8 @@ components:
         least 4096 geometries; other requests run exactly and say why in
         `plan.precision_note`. Either way a `fast` answer carries f32
         numbers (the shortest decimal form of each f32 in JSON, `<f4` in
-        `.npy`).
+        `.npy`), unless its largest value is below 1.2e-32, where f32 could
+        not hold the promise: then f64 (`plan.value_type`).
       enum: [exact, fast]
       default: exact
 
@@ -1847,6 +1848,10 @@ components:
         precision_note:
           type: string
           description: Why `fast` was asked for and `exact` used. Absent otherwise.
+        value_type:
+          type: string
+          enum: [float32, float64]
+          description: For `precision` `fast` only (absent otherwise), the type the values are written in, as JSON numbers and in `.npy`. `float32`, unless the request's largest value is below 1.2e-32 (or above float32's range), where float32 could not hold the promise; then `float64`.
         fast:
           $ref: '#/components/schemas/FastPlan'
         compute_ms:

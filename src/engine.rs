@@ -115,6 +115,11 @@ pub struct Plan {
     /// Why `fast` was asked for and `exact` used.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub precision_note: Option<&'static str>,
+    /// For `precision: "fast"`, the type the values are written in:
+    /// `float32`, or `float64` when the request's largest value is outside
+    /// the range where f32 keeps the promise ([`fast::float32_keeps_promise`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub value_type: Option<&'static str>,
     /// Details of the fast path, when it ran.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub fast: Option<FastPlan>,
@@ -392,6 +397,20 @@ impl BrdfJob {
     /// Evaluates every geometry, in parallel; returns `Err(Cancelled)` as soon
     /// as `cancel` is set.
     pub fn run(&self, cancel: &AtomicBool) -> Result<BrdfOutput, Cancelled> {
+        let mut output = self.compute(cancel)?;
+        if self.precision == Precision::Fast {
+            let largest = output.values.iter().copied().fold(0.0, f64::max);
+            output.plan.value_type = Some(if fast::float32_keeps_promise(largest) {
+                "float32"
+            } else {
+                "float64"
+            });
+        }
+        Ok(output)
+    }
+
+    /// [`Self::run`] but for the plan's `value_type`.
+    fn compute(&self, cancel: &AtomicBool) -> Result<BrdfOutput, Cancelled> {
         let started = std::time::Instant::now();
         let nl = self.terms.len();
         let mut values = vec![0.0; self.geometries.len() * nl];

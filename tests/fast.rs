@@ -79,6 +79,7 @@ async fn fast_answers_are_within_the_promise_of_exact() {
         let fast = post(&base, &with_precision(&body, "fast")).await;
         let plan = &fast["plan"];
         assert_eq!(plan["precision"], "fast", "{scene}: {plan}");
+        assert_eq!(plan["value_type"], "float32", "{scene}: {plan}");
         assert_eq!(plan["fast"]["rel_error_bound"], REL_ERROR);
         assert_eq!(plan["fast"]["negligible"], NEGLIGIBLE);
         assert_eq!(exact["plan"]["precision"], "exact");
@@ -127,6 +128,8 @@ async fn small_requests_and_integrals_run_exactly_and_say_why() {
     for (e, f) in values(&exact).iter().zip(values(&fast)) {
         assert_eq!(f as f32, *e as f32);
     }
+    assert_eq!(fast["plan"]["value_type"], "float32");
+    assert!(exact["plan"]["value_type"].is_null());
 
     let mut extended = small.clone();
     extended["light"] = json!({"type": "extended", "incidence_range_deg": [28, 32]});
@@ -174,4 +177,38 @@ async fn fast_npy_is_float32_with_the_json_values() {
     for (i, (&d, &j)) in data.iter().zip(&json_values).enumerate() {
         assert_eq!(d, j as f32, "value {i}");
     }
+}
+
+/// A grazing geometry on a very rough, brushed surface whose only value,
+/// 1.4e-51, f32 cannot hold: written in f64, the exact value (found by the
+/// property test, where the lanes had certified its underflow as a zero).
+#[tokio::test]
+async fn values_below_float32_range_are_answered_in_float64() {
+    let base = start().await;
+    let body = json!({
+        "material": {"n": 0.02, "k": 9.613255956895113},
+        "roughness": {"m_parallel": 5.0, "m_perpendicular": 3.527945080031028e-4, "stroke_azimuth_deg": -99.85857129495335},
+        "varnish": {"index": 2.443287573412699},
+        "geometry": {"incidence_deg": 89.999999, "observation_deg": 89.999999, "azimuth_deg": -10.554963326191043},
+        "wavelengths_nm": [550]
+    });
+    let exact = values(&post(&base, &body).await);
+    assert!(exact[0] > 0.0 && exact[0] < 1e-45, "{exact:?}");
+    let fast = post(&base, &with_precision(&body, "fast")).await;
+    assert_eq!(fast["plan"]["value_type"], "float64");
+    assert_eq!(values(&fast), exact);
+    let r = reqwest::Client::new()
+        .post(format!("{base}/v1/brdf"))
+        .header("accept", "application/x-npy")
+        .body(with_precision(&body, "fast").to_string())
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 200);
+    let bytes = r.bytes().await.unwrap();
+    let header_len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+    let header = std::str::from_utf8(&bytes[10..10 + header_len]).unwrap();
+    assert!(header.contains("'descr': '<f8'"), "{header}");
+    let data = f64::from_le_bytes(bytes[10 + header_len..].try_into().unwrap());
+    assert_eq!(data, exact[0]);
 }

@@ -8,7 +8,7 @@ use serde::Serialize;
 use super::error::ApiError;
 use super::json::parse_body;
 use super::request::{parse_brdf, Limits};
-use crate::engine::{Plan, Precision};
+use crate::engine::Plan;
 use crate::model::Geometry;
 use crate::spectral::{Database, MetalTable};
 
@@ -22,8 +22,9 @@ struct BrdfResult<'a> {
     varnish_specular: Option<&'a [f64]>,
 }
 
-/// BRDF values as JSON numbers: f64, or for `precision: "fast"` the shortest
-/// f32 form (the values carry f32 precision; more digits would be noise).
+/// BRDF values as JSON numbers: f64, or when the plan's `value_type` is
+/// `float32` (`precision: "fast"`) the shortest f32 form (the values carry
+/// f32 precision; more digits would be noise).
 struct Values<'a> {
     values: &'a [f64],
     single: bool,
@@ -54,7 +55,7 @@ pub struct BrdfDocument {
     values: Vec<f64>,
     varnish_specular: Option<Vec<f64>>,
     plan: Plan,
-    /// f32 numbers (`precision: "fast"`).
+    /// f32 numbers (the plan's `value_type` is `float32`).
     single: bool,
     /// `.npy` rather than JSON.
     npy: bool,
@@ -210,8 +211,8 @@ pub fn brdf_answer(
         geometries: job.geometries,
         values: output.values,
         varnish_specular: request.varnish_specular,
+        single: output.plan.value_type == Some("float32"),
         plan: output.plan,
-        single: job.precision == Precision::Fast,
         npy,
     })
 }

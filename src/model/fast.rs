@@ -27,8 +27,10 @@
 //!
 //! F adds its fit's bound ε_F (truncation, Clenshaw rounding and the
 //! sensitivity to cos χ's own error). A lane is *certified* when
-//! β + ε_F ≤ [`LANE_BUDGET`] and its value is a normal f32 well away from
-//! underflow and overflow. The other lanes get an upper bound on their exact
+//! β + ε_F ≤ [`LANE_BUDGET`], its exponent is within exp_neg's range and its
+//! value is a normal f32 well away from underflow and overflow — or it is
+//! zero by construction (H below the surface); a zero from underflow is not
+//! certified. The other lanes get an upper bound on their exact
 //! value (`upper`); the caller recomputes exactly those that are not
 //! provably below NEGLIGIBLE · M, M being bounded from below by the certified
 //! lanes. So the promise holds by construction, as far as first-order
@@ -57,9 +59,13 @@ pub const NEGLIGIBLE: f64 = 1e-6;
 /// first-order counting leaves out.
 pub const LANE_BUDGET: f64 = 1.6e-5;
 
-/// Beckmann exponents above this are clamped (e^−87 is near f32's smallest
-/// normal); such lanes are never certified.
-const MAX_EXPONENT_F32: f32 = 87.0;
+/// Beckmann exponents above this are clamped, and such lanes are never
+/// certified. e^−64 ≈ 1.6e-28 keeps D and D times the prefactor normal
+/// f32s (1/(π m∥ m⊥) ≥ 3.2e-5 and 1/m(β)² ≥ 1e-4 for m ≤ 100, the prefactor
+/// ≥ 1/(4 n_v²)), so the only product that can underflow is the lane's last,
+/// which rounds monotonically: the clamped value still bounds the exact one
+/// from above.
+const MAX_EXPONENT_F32: f32 = 64.0;
 /// Lanes whose value is below this (f32 near underflow) are not certified.
 const SMALLEST_CERTIFIED: f32 = 1e-30;
 
@@ -286,6 +292,17 @@ fn exact_column(
         largest = largest.max(v);
     }
     largest
+}
+
+/// Whether a request whose largest value is `largest` can be written in f32
+/// within the promise: every value at or above [`NEGLIGIBLE`] of it must be a
+/// normal f32 (rounding then adds 2⁻²⁴ relative), and the largest finite.
+/// Smaller values lose at most f32's subnormal spacing, far below
+/// REL_ERROR · largest. Below 1.2e-32 (a grazing, very rough request can go
+/// as low as 1e-51) the answer has to be f64.
+pub fn float32_keeps_promise(largest: f64) -> bool {
+    largest == 0.0
+        || (NEGLIGIBLE * largest >= f32::MIN_POSITIVE as f64 && largest <= f32::MAX as f64)
 }
 
 /// Whether a geometry must be recomputed exactly, given `upper` from
@@ -732,7 +749,7 @@ impl LaneLobes {
     }
 }
 
-/// e^(−x) for x ∈ [0, 87] in f32 without branches: x = k ln 2 + r,
+/// e^(−x) for x ∈ [0, 64] in f32 without branches: x = k ln 2 + r,
 /// |r| ≤ ln 2/2, e^(−r) by Horner on its Taylor series to r⁷ (remainder
 /// < 6e-9), 2^(−k) from exponent bits. Relative error ≤ 3u.
 #[inline(always)]
@@ -876,10 +893,17 @@ fn lane<const VARNISHED: bool, const PHYSICAL: bool, const PRE: bool>(
         let g = min(min(norm2, four_h_z * cos_v), four_h_z * cos_l) / select(valid, norm2, 1.0);
         transmittance_over_cos(p, cos_l_air) * transmittance_over_cos(p, cos_v_air) * g
     };
-    let tiny_h_z = select(h_z >= 1e-6, 0.0, f32::INFINITY);
+    // What the counted bound does not cover gets β = ∞: a half vector
+    // within 1e-6 of the horizon, or an exponent past exp_neg's clamp.
+    let covered = (h_z >= 1e-6) & (x <= MAX_EXPONENT_F32);
     let scale = select(valid, p.prefactor * d * geometric, 0.0);
     let cos_chi = min(0.5 * norm2.sqrt(), 1.0);
-    let beta = select(valid, p.c1.mul_add(x, p.c0) + tiny_h_z, 0.0);
+    // β = 0 marks the lanes that are zero by construction (h_z ≤ 0).
+    let beta = select(
+        valid,
+        select(covered, p.c1.mul_add(x, p.c0), f32::INFINITY),
+        0.0,
+    );
     (scale, cos_chi, beta)
 }
 
@@ -946,8 +970,8 @@ impl<'a, const VARNISHED: bool, const PRE: bool> Columns<'a, VARNISHED, PRE> {
 }
 
 /// The lanes, and their certification: a lane is certified when its bound
-/// β + ε_F is within [`LANE_BUDGET`] and its lobe is exactly zero or a
-/// normal f32 away from underflow. Otherwise `upper` bounds its exact
+/// β + ε_F is within [`LANE_BUDGET`] and its lobe is zero by construction
+/// or a normal f32 away from underflow. Otherwise `upper` bounds its exact
 /// values — scale·(1 + bound) since F ≤ 1; clamped exponents and underflow
 /// only overestimate — or is ∞ when nothing is known.
 #[inline(always)]
@@ -998,7 +1022,11 @@ impl Limits {
     #[inline(always)]
     fn certify(self, s: f32, beta: f32) -> (f32, f32) {
         let bound = beta + self.fit_bound;
-        let normal = (s == 0.0) | ((s >= SMALLEST_CERTIFIED) & s.is_finite());
+        // A zero is certified only where the lobe vanishes by construction
+        // (β = 0); a zero or a tiny value from underflow is not, since the
+        // exact value may be all the request has (its largest).
+        let structural_zero = (s == 0.0) & (beta == 0.0);
+        let normal = structural_zero | ((s >= SMALLEST_CERTIFIED) & s.is_finite());
         let certified = normal & (bound <= self.budget);
         let known = s.is_finite() & !bound.is_nan();
         let above = s * (1.0 + min(bound, 1.0)) * (1.0 + 1e-6) + SMALLEST_CERTIFIED;
@@ -1240,9 +1268,75 @@ mod tests {
         }
     }
 
+    /// Found by the property test: a request whose only value (1.4e-51)
+    /// underflows f32. Its zero lane must not be certified as a zero by
+    /// construction; it is recomputed, being the request's largest.
+    #[test]
+    fn a_value_below_f32_range_is_recomputed_not_certified_as_zero() {
+        use crate::model::{IndexSamples, SpectralTerms, Varnish, VarnishIndex};
+        let r = Roughness::anisotropic(5.0, 3.527945080031028e-4, -99.85857129495335);
+        let varnish = Varnish {
+            index: VarnishIndex::Constant(2.443287573412699),
+        };
+        let samples = IndexSamples {
+            wavelengths_nm: vec![550.0],
+            n: vec![0.02],
+            kappa: vec![9.613255956895113],
+        };
+        let terms = SpectralTerms::new(&samples, Some(&varnish));
+        let (n_v, indices) = terms.per_wavelength();
+        let fits = indices.iter().map(|&i| FresnelFit::new(i)).collect();
+        let scene = FastScene::with_varnish(&r, Model::Physical, n_v, &indices, fits);
+        let ps = [Pair::in_plane_deg(
+            89.999999,
+            89.999999,
+            -10.554963326191043,
+        )];
+        let mut exact = [0.0];
+        scene.exact_row(&ps[0], &mut exact);
+        assert!(exact[0] > 0.0 && exact[0] < 1e-45, "exact {:e}", exact[0]);
+        let mut fast = [0.0];
+        assert_eq!(scene.evaluate(&ps, &mut fast), 1);
+        assert_eq!(fast, exact);
+    }
+
+    /// Exponents past exp_neg's clamp are never certified, however small
+    /// the counted bound would be: the clamped lobe only bounds the value.
+    #[test]
+    fn clamped_exponents_are_not_certified() {
+        let r = Roughness::isotropic(0.05);
+        let index = FresnelIndex::new(0.2, 3.0);
+        let scene = FastScene::new(&r, Model::Physical, None, &[index]);
+        // tan²θ_h / m² = x: just past the clamp, and just within it.
+        for (x, certified) in [(64.5, false), (63.5, true)] {
+            let theta_h = (x * 0.05f64 * 0.05).sqrt().atan().to_degrees();
+            // In the plane, with H tilted by θ_h towards the view.
+            let p = Pair::in_plane_deg(30.0 - theta_h, 30.0 + theta_h, 0.0);
+            let (mut fast, mut exact) = ([0.0], [0.0]);
+            scene.exact_row(&p, &mut exact);
+            // A geometry alone in its request is recomputed unless certified.
+            assert_eq!(
+                scene.evaluate(&[p], &mut fast),
+                usize::from(!certified),
+                "x = {x}"
+            );
+            assert_within_promise(&fast, &exact, &format!("x = {x}"));
+        }
+    }
+
+    #[test]
+    fn float32_keeps_the_promise_only_where_negligible_values_stay_normal() {
+        assert!(float32_keeps_promise(0.0));
+        assert!(float32_keeps_promise(1.0));
+        assert!(float32_keeps_promise(1.2e-32));
+        assert!(!float32_keeps_promise(1.1e-32));
+        assert!(!float32_keeps_promise(1.4e-51));
+        assert!(!float32_keeps_promise(1e39));
+    }
+
     #[test]
     fn exp_neg_is_within_three_units_of_f32_rounding() {
-        for i in 0..87_000 {
+        for i in 0..64_000 {
             let x = i as f32 * 1e-3;
             let want = (-(x as f64)).exp();
             let got = exp_neg(x) as f64;
