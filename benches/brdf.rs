@@ -9,7 +9,7 @@ use std::sync::atomic::AtomicBool;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use glint::api::{app, AppState, Limits};
-use glint::model::fast::FastScene;
+use glint::model::fast::{FastPairs, FastScene};
 use glint::model::fresnel::{fresnel, FresnelIndex};
 use glint::model::fresnel_fit::FresnelFit;
 use glint::model::geometry::in_plane_pairs;
@@ -344,6 +344,20 @@ fn fast_bench(c: &mut Criterion) {
             b.iter(|| black_box(scene.evaluate(&pairs, &mut out)))
         });
     }
+    // The lanes alone, from f32 stroke-frame pairs prepared beforehand (as
+    // the peer is timed from f32 directions in its local frame), into f32.
+    let index = FresnelIndex::new(0.2, 3.0);
+    let scene = FastScene::new(&roughness, Model::Physical, None, &[index]);
+    let mut lanes = FastPairs::default();
+    scene.extend_lanes(&mut lanes, &pairs);
+    let mut out = vec![0.0f32; pairs.len()];
+    let mut upper = vec![0.0f32; pairs.len()];
+    g.throughput(Throughput::Elements(pairs.len() as u64));
+    g.bench_function("lanes_1lambda_from_f32_pairs", |b| {
+        b.iter(|| {
+            black_box(scene.evaluate_lanes(lanes.slice(0..pairs.len()), &mut out, &mut upper))
+        })
+    });
     g.throughput(Throughput::Elements(1));
     g.bench_function("fresnel_fit_one_wavelength", |b| {
         b.iter(|| FresnelFit::new(black_box(FresnelIndex::new(0.2, 3.0))))

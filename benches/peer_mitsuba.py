@@ -15,7 +15,9 @@ service:
 It prints Mitsuba's BSDF evaluations per second (single precision, one
 wavelength: the `llvm_ad_mono` variant) and Glint's `brdf_exact_1lambda` and
 `brdf_exact_81lambda` and `brdf_fast_1lambda` figures from `glint bench --json` at
-the same thread count.
+the same thread count. Mitsuba is timed from f32 directions in its local frame
+(wi, wo); Glint's fast figure from f32 pairs in the stroke frame (h, cos psi,
+cos theta), and again from the f64 pairs its exact path starts from.
 """
 
 import argparse
@@ -103,13 +105,15 @@ def main():
     one = glint["brdf_exact_1lambda"]["samples_per_s"]
     spectral = glint["brdf_exact_81lambda"]["samples_per_s"]
     fast = glint["brdf_fast_1lambda"]["samples_per_s"]
+    fast_f64 = glint["brdf_fast_1lambda"]["samples_per_s_from_f64_pairs"]
     fast_error = glint["brdf_fast_1lambda"]["max_rel_error"]
     print(f"threads: {args.threads}")
     if peer:
         print(f"mitsuba roughconductor (llvm_ad_mono, f32): {peer:.3e} evaluations/s")
     print(f"glint exact, 1 wavelength (f64):         {one:.3e} samples/s" + (f"  ({one / peer:.2f}x the peer)" if peer else ""))
     print(f"glint exact, 81 wavelengths (f64):       {spectral:.3e} samples/s" + (f"  ({spectral / peer:.2f}x the peer)" if peer else ""))
-    print(f"glint fast, 1 wavelength (f32, max error {fast_error:.1e}): {fast:.3e} samples/s" + (f"  ({fast / peer:.2f}x the peer)" if peer else ""))
+    print(f"glint fast, 1 wavelength (f32, max error {fast_error:.1e}), from f32 pairs: {fast:.3e} samples/s" + (f"  ({fast / peer:.2f}x the peer)" if peer else ""))
+    print(f"glint fast, 1 wavelength, from the f64 pairs exact starts from: {fast_f64:.3e} samples/s" + (f"  ({fast_f64 / peer:.2f}x the peer)" if peer else ""))
     if peer:
         print(f"81-wavelength spectrum: glint {81e9 / spectral:.0f} ns, 81 peer evaluations {81e9 / peer:.0f} ns")
 

@@ -12,17 +12,17 @@
 //!
 //! # How it is kept
 //!
-//! The lobe (everything but F) is evaluated in f32 from the components of
-//! the f64 [`Pair`], rotated into the stroke frame in f64 and rounded once
-//! ([`FastPairs`]). Counting first-order roundings of u = 2⁻²⁴ through the
+//! The lobe (everything but F, the Beckmann exponent included) is evaluated
+//! in f32 from the components of the f64 [`Pair`], rotated into the stroke
+//! frame in f64 and rounded once ([`FastPairs`]). Counting first-order roundings of u = 2⁻²⁴ through the
 //! operations of `lane` gives a relative bound β = (C₀ + C₁x)·u per lane,
 //! x being the Beckmann exponent (its relative error C₁u becomes an absolute
 //! error C₁u·x of the exponent, and so a relative error of e^−x):
 //!
 //! | scene     | C₀  | C₁ | where (first-order counts; each input rounds once, each operation once) |
 //! |-----------|-----|----|------------------------------------------------------------------------|
-//! | bare      | 72  | 2  | x is computed in f64 and rounded once ([`FastPairs`]): 1. Value: exp 3, sec²θ_h 10, sec⁴ 21, D 27, G/(cos ψ cos θ) 19, prefactor and products 3, F's product 1: 50; the paper's 1/m(β)² adds 12 |
-//! | constant varnish | 80 | 2 | as bare: the refracted pair, its x and the transmittance product are computed in f64 and rounded once; the product adds 2 |
+//! | bare      | 72  | 13 | x = (a² + b²)/h_z² in the lanes: a = h∥/m∥ 3 (h∥ and 1/m∥ round once each), a² 7, a² + b² 8, h_z² 3, 1/h_z² 4, x 13. Value: exp 3, sec²θ_h 10, sec⁴ 21, D 27, G/(cos ψ cos θ) 19, prefactor and products 3, F's product 1: 50, with 22 to spare; the paper's 1/m(β)² adds 12 (within the spare) |
+//! | constant varnish | 80 | 13 | as bare, from the refracted pair; it and the transmittance product are computed in f64 and rounded once; the product adds 2 |
 //! | dispersive varnish | 192 | 24 | the lanes refract, and compute x, per wavelength: refraction 5 per cosine, h_z 6, h_z² 13, 1/h_z² 14, a = h∥/(n_v m∥) 3, a² 7, a² + b² 8 (x: 8 + 14 + 1 = 23); sec⁴ 59, D 65, G/(cos ψ cos θ) 53, the two transmittances T·cos 18 each, products 4: 159 |
 //!
 //! F adds its fit's bound ε_F (truncation, Clenshaw rounding and the
@@ -88,12 +88,12 @@ pub struct FastScene {
 }
 
 /// The lanes' input: pairs in the stroke frame of the roughness (h∥, h⊥,
-/// h_z, cos ψ, cos θ, the rotation done in f64), and what else the scene
-/// lets be computed in f64 (the Beckmann exponent; under a constant
-/// varnish the refraction and the transmittances), every component rounded
-/// once to f32, structure-of-arrays: 24 bytes a pair (28 under a constant
-/// varnish), each component contiguous so that a vector of them loads
-/// without transposition. Made by [`FastScene::extend_lanes`] for that scene.
+/// h_z, cos ψ, cos θ, the rotation done in f64), under a constant varnish
+/// refracted and with the transmittances (computed in f64), every component
+/// rounded once to f32, structure-of-arrays: 20 bytes a pair (24 under a
+/// constant varnish), each component contiguous so that a vector of them
+/// loads without transposition — the f32 geometry an f32 renderer's BRDF
+/// starts from. Made by [`FastScene::extend_lanes`] for that scene.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct FastPairs {
     /// h∥, h⊥, h_z of h = L + E (under a constant varnish: of the refracted
@@ -105,9 +105,6 @@ pub struct FastPairs {
     /// factors (T_s T_i for the physical model, T_s T_i/(cos ψ cos θ) for
     /// the paper's), computed in f64.
     transmit: Vec<f32>,
-    /// The Beckmann exponent x, computed in f64 (all but a dispersive
-    /// varnish, whose lanes refract, and so compute x, per wavelength).
-    exponent: Vec<f32>,
 }
 
 impl FastPairs {
@@ -117,7 +114,6 @@ impl FastPairs {
         self.cos_light.clear();
         self.cos_view.clear();
         self.transmit.clear();
-        self.exponent.clear();
     }
 
     /// Number of pairs.
@@ -143,12 +139,7 @@ impl FastPairs {
             transmit: if self.transmit.is_empty() {
                 &[]
             } else {
-                &self.transmit[range.clone()]
-            },
-            exponent: if self.exponent.is_empty() {
-                &[]
-            } else {
-                &self.exponent[range]
+                &self.transmit[range]
             },
         }
     }
@@ -160,18 +151,11 @@ impl FastPairs {
     "x86_64+avx2+fma",
     "aarch64+neon"
 ))]
-fn round_lanes_dispatch(
-    (c, s): (f64, f64),
-    inv_m: (f64, f64),
-    pairs: &[Pair],
-    out: [&mut [f32]; 5],
-    exponent: Option<&mut [f32]>,
-) {
+fn round_lanes_dispatch((c, s): (f64, f64), pairs: &[Pair], out: [&mut [f32]; 5]) {
     let n = pairs.len();
     let [h_par, h_perp, h_z, cos_l, cos_v] = out;
     let (h_par, h_perp, h_z) = (&mut h_par[..n], &mut h_perp[..n], &mut h_z[..n]);
     let (cos_l, cos_v) = (&mut cos_l[..n], &mut cos_v[..n]);
-    let mut exponent = exponent.map(|e| &mut e[..n]);
     for i in 0..n {
         let p = &pairs[i];
         let [x, y, z] = p.h;
@@ -181,9 +165,6 @@ fn round_lanes_dispatch(
         h_z[i] = z as f32;
         cos_l[i] = p.cos_light as f32;
         cos_v[i] = p.cos_view as f32;
-        if let Some(e) = exponent.as_deref_mut() {
-            e[i] = exponent_f64(hp, hq, z, inv_m);
-        }
     }
 }
 
@@ -197,18 +178,15 @@ fn round_lanes_dispatch(
 ))]
 fn refract_lanes_dispatch(
     (c, s): (f64, f64),
-    inv_m: (f64, f64),
     (n_v, physical): (f64, bool),
     pairs: &[Pair],
     out: [&mut [f32]; 5],
     transmit: &mut [f32],
-    exponent: &mut [f32],
 ) {
     let n = pairs.len();
     let [h_par, h_perp, h_z, cos_l, cos_v] = out;
     let (h_par, h_perp, h_z) = (&mut h_par[..n], &mut h_perp[..n], &mut h_z[..n]);
     let (cos_l, cos_v, transmit) = (&mut cos_l[..n], &mut cos_v[..n], &mut transmit[..n]);
-    let exponent = &mut exponent[..n];
     for i in 0..n {
         let air = &pairs[i];
         let p = air.refracted(n_v);
@@ -217,7 +195,6 @@ fn refract_lanes_dispatch(
         h_par[i] = hp as f32;
         h_perp[i] = hq as f32;
         h_z[i] = z as f32;
-        exponent[i] = exponent_f64(hp, hq, z, inv_m);
         cos_l[i] = p.cos_light as f32;
         cos_v[i] = p.cos_view as f32;
         let t_l = dielectric_transmittance_over_cos(air.cos_light, n_v);
@@ -230,14 +207,6 @@ fn refract_lanes_dispatch(
     }
 }
 
-/// The Beckmann exponent (h∥²/m∥² + h⊥²/m⊥²)/h_z² in f64, of the pair as
-/// the lanes see it (rotated, refracted if need be).
-#[inline(always)]
-fn exponent_f64(h_par: f64, h_perp: f64, h_z: f64, (inv_m_par, inv_m_perp): (f64, f64)) -> f32 {
-    let (a, b) = (h_par * inv_m_par, h_perp * inv_m_perp);
-    ((a * a + b * b) / (h_z * h_z)) as f32
-}
-
 /// A borrowed run of [`FastPairs`] (a block).
 #[derive(Debug, Clone, Copy)]
 pub struct FastPairsSlice<'a> {
@@ -245,7 +214,6 @@ pub struct FastPairsSlice<'a> {
     cos_light: &'a [f32],
     cos_view: &'a [f32],
     transmit: &'a [f32],
-    exponent: &'a [f32],
 }
 
 impl FastPairsSlice<'_> {
@@ -482,6 +450,25 @@ impl FastScene {
         largest_lower
     }
 
+    /// One wavelength with a fit, from prepared lanes, into f32 `out`: the
+    /// lanes alone (for benchmarks against f32 peers). `upper` as in
+    /// [`Self::evaluate_block`]; returns the largest certified lower bound.
+    ///
+    /// # Panics
+    /// Unless the scene has exactly one wavelength, with a fit, and no
+    /// dispersive varnish.
+    pub fn evaluate_lanes(
+        &self,
+        lanes: FastPairsSlice<'_>,
+        out: &mut [f32],
+        upper: &mut [f32],
+    ) -> f32 {
+        let ([params], [Some(fit)]) = (&self.params[..], &self.fits[..]) else {
+            panic!("evaluate_lanes needs one fitted wavelength and one set of lane constants");
+        };
+        fused_dispatch(params, self.fit_bound, fit, lanes, out, upper)
+    }
+
     /// Appends the lanes of `pairs` to `lanes`.
     pub fn extend_lanes(&self, lanes: &mut FastPairs, pairs: &[Pair]) {
         let (c, s) = self.roughness.stroke_direction();
@@ -500,32 +487,13 @@ impl FastScene {
             &mut lanes.cos_light[start..],
             &mut lanes.cos_view[start..],
         ];
-        // x in f64 from the (refracted) pair, unless the lanes refract per
-        // wavelength: they then round it once instead of carrying 13
-        // roundings into e^−x.
-        let inv_m = (1.0 / self.roughness.m_par, 1.0 / self.roughness.m_perp);
-        let exponent = if self.params.len() == 1 {
-            lanes.exponent.resize(end, 0.0);
-            Some(&mut lanes.exponent[start..])
-        } else {
-            None
-        };
         match self.prerefracted() {
-            None => round_lanes_dispatch((c, s), inv_m, pairs, columns, exponent),
+            None => round_lanes_dispatch((c, s), pairs, columns),
             Some(n_v) => {
                 lanes.transmit.resize(end, 0.0);
                 let physical = self.model == Model::Physical;
                 let transmit = &mut lanes.transmit[start..];
-                let exponent = exponent.expect("a constant varnish has one set of constants");
-                refract_lanes_dispatch(
-                    (c, s),
-                    inv_m,
-                    (n_v, physical),
-                    pairs,
-                    columns,
-                    transmit,
-                    exponent,
-                );
+                refract_lanes_dispatch((c, s), (n_v, physical), pairs, columns, transmit);
             }
         }
     }
@@ -692,8 +660,8 @@ impl LaneParams {
         // The counts of the module documentation's table.
         let (c0, c1) = match (n_v.is_some(), prerefracted) {
             (true, false) => (192.0, 24.0),
-            (true, true) => (80.0, 2.0),
-            (false, _) => (72.0, 2.0),
+            (true, true) => (80.0, 13.0),
+            (false, _) => (72.0, 13.0),
         };
         let n_v2_prefactor = n_v.map_or(1.0, |n| n * n);
         // Refracted input carries its 1/n_v already.
@@ -822,7 +790,7 @@ fn transmittance_over_cos(p: &LaneParams, c: f32) -> f32 {
 #[inline(always)]
 fn lane<const VARNISHED: bool, const PHYSICAL: bool, const PRE: bool>(
     p: &LaneParams,
-    [h_par, h_perp, h_z, cos_l_air, cos_v_air, transmit, exponent]: [f32; 7],
+    [h_par, h_perp, h_z, cos_l_air, cos_v_air, transmit]: [f32; 6],
 ) -> (f32, f32, f32) {
     // The tangential half vector in the stroke frame over n_v m∥, n_v m⊥.
     let (a, b) = (h_par * p.inv_m_par, h_perp * p.inv_m_perp);
@@ -839,12 +807,7 @@ fn lane<const VARNISHED: bool, const PHYSICAL: bool, const PRE: bool>(
     let inv_h_z2 = 1.0 / select(valid, h_z2, 1.0);
     let norm2 = t2 + h_z2;
     let weighted = a.mul_add(a, b * b);
-    // x from the input (computed in f64) unless the lanes refract.
-    let x = if VARNISHED {
-        weighted * inv_h_z2
-    } else {
-        exponent
-    };
+    let x = weighted * inv_h_z2;
     let sec2 = norm2 * inv_h_z2;
     let d_factor = if PHYSICAL {
         p.d_norm
@@ -931,13 +894,12 @@ fn lobes_dispatch<'a>(
 
 /// A block's lane inputs, each column cut to the block's length (so that
 /// indexing them needs no bounds checks in the lane loops); the transmittance
-/// product and the exponent only where the scene has them.
+/// product only where the scene has it.
 struct Columns<'a, const VARNISHED: bool, const PRE: bool> {
     h: [&'a [f32]; 3],
     cos_light: &'a [f32],
     cos_view: &'a [f32],
     transmit: &'a [f32],
-    exponent: &'a [f32],
 }
 
 impl<'a, const VARNISHED: bool, const PRE: bool> Columns<'a, VARNISHED, PRE> {
@@ -950,13 +912,12 @@ impl<'a, const VARNISHED: bool, const PRE: bool> Columns<'a, VARNISHED, PRE> {
             cos_light: &lanes.cos_light[..n],
             cos_view: &lanes.cos_view[..n],
             transmit: if PRE { &lanes.transmit[..n] } else { &[] },
-            exponent: if VARNISHED { &[] } else { &lanes.exponent[..n] },
         }
     }
 
     /// The inputs of [`lane`] for lane `i`.
     #[inline(always)]
-    fn at(&self, i: usize) -> [f32; 7] {
+    fn at(&self, i: usize) -> [f32; 6] {
         [
             self.h[0][i],
             self.h[1][i],
@@ -964,7 +925,6 @@ impl<'a, const VARNISHED: bool, const PRE: bool> Columns<'a, VARNISHED, PRE> {
             self.cos_light[i],
             self.cos_view[i],
             if PRE { self.transmit[i] } else { 1.0 },
-            if VARNISHED { 0.0 } else { self.exponent[i] },
         ]
     }
 }
@@ -1300,15 +1260,15 @@ mod tests {
         assert_eq!(fast, exact);
     }
 
-    /// Exponents past exp_neg's clamp are never certified, however small
-    /// the counted bound would be: the clamped lobe only bounds the value.
+    /// A lane is certified where its counted bound allows, and never past
+    /// exp_neg's clamp, where the clamped lobe only bounds the value.
     #[test]
     fn clamped_exponents_are_not_certified() {
         let r = Roughness::isotropic(0.05);
         let index = FresnelIndex::new(0.2, 3.0);
         let scene = FastScene::new(&r, Model::Physical, None, &[index]);
-        // tan²θ_h / m² = x: just past the clamp, and just within it.
-        for (x, certified) in [(64.5, false), (63.5, true)] {
+        // tan²θ_h / m² = x: just past the clamp, and well within the bound.
+        for (x, certified) in [(64.5, false), (5.0, true)] {
             let theta_h = (x * 0.05f64 * 0.05).sqrt().atan().to_degrees();
             // In the plane, with H tilted by θ_h towards the view.
             let p = Pair::in_plane_deg(30.0 - theta_h, 30.0 + theta_h, 0.0);
