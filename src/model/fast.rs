@@ -37,7 +37,7 @@
 //! counting and the fit's sampled bound go — the margin between
 //! [`LANE_BUDGET`] and [`REL_ERROR`] is for what they leave out — and
 //! `tests/fast.rs`, the property tests and the stability suite check it
-//! (the largest error seen is a sixteenth of the promise).
+//! (the largest error seen, 3.4e-6, is a sixth of the promise).
 
 use std::f64::consts::PI;
 
