@@ -8,7 +8,7 @@
 
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Mutex, OnceLock};
+use std::sync::{Arc, Mutex, OnceLock};
 
 use rayon::prelude::*;
 use serde::Serialize;
@@ -33,7 +33,8 @@ pub struct BrdfJob {
     /// Quadrature budget per geometry.
     pub limits: QuadratureLimits,
     /// Per-wavelength indices.
-    pub terms: SpectralTerms,
+    /// Shared: colour requests on a cached viewing reuse one.
+    pub terms: Arc<SpectralTerms>,
     /// The geometries, in response order.
     pub geometries: Vec<Geometry>,
     /// The precision asked for.

@@ -12,8 +12,8 @@ use serde_json::{Map, Value};
 use super::error::ApiError;
 use super::json::{choice, in_range, kind, numbers, parse_body, Obj};
 use super::request::{
-    build_job, estimated_work, parse_geometry, parse_scene, parse_wavelengths, Limits, Scene,
-    SCENE_KEYS,
+    build_job_with, estimated_work, parse_geometry, parse_scene, parse_wavelengths, Limits,
+    Material, Scene, SCENE_KEYS,
 };
 use crate::color::cgats::{iso8601_utc, CgatsTable, CgatsValue};
 use crate::color::cie::{Observer, StandardIlluminant};
@@ -27,8 +27,8 @@ use crate::color::tristimulus::{
     astm_e308_weights, integrate_weights, Illuminant, Method, TristimulusWeights,
 };
 use crate::engine::Plan;
-use crate::model::Geometry;
-use crate::spectral::{arange, check_table, Database};
+use crate::model::{Geometry, SpectralTerms, VarnishIndex};
+use crate::spectral::{arange, check_table, Database, MetalTable};
 
 /// The default colour grid of `illuminant` and `method`: 380–780 nm at the
 /// step chosen from the sweep in BENCHMARKS.md (`examples/color_grid_sweep.rs`)
@@ -65,13 +65,15 @@ struct Viewing {
     cache_key: Option<WeightsKey>,
 }
 
-/// What a standard illuminant's weights depend on (wavelengths by their bits).
+/// What a standard illuminant's weights depend on: the wavelengths by their
+/// bits, or `None` for the default grid (which the illuminant and method
+/// determine), so that a request on it builds and hashes no list.
 #[derive(Debug, Clone, PartialEq, Eq)]
 struct WeightsKey {
     illuminant: &'static str,
     observer: &'static str,
     e308: bool,
-    wavelengths: Vec<u64>,
+    wavelengths: Option<Vec<u64>>,
 }
 
 impl std::hash::Hash for WeightsKey {
@@ -82,10 +84,13 @@ impl std::hash::Hash for WeightsKey {
         self.illuminant.hash(state);
         self.observer.hash(state);
         self.e308.hash(state);
-        self.wavelengths.len().hash(state);
-        self.wavelengths.first().hash(state);
-        self.wavelengths.last().hash(state);
-        let fold = self.wavelengths.iter().fold(0u64, |h, &w| {
+        let Some(wavelengths) = &self.wavelengths else {
+            return;
+        };
+        wavelengths.len().hash(state);
+        wavelengths.first().hash(state);
+        wavelengths.last().hash(state);
+        let fold = wavelengths.iter().fold(0u64, |h, &w| {
             (h.rotate_left(5) ^ w).wrapping_mul(0x9E37_79B9_7F4A_7C15)
         });
         fold.hash(state);
@@ -101,10 +106,20 @@ impl std::hash::Hash for WeightsKey {
 struct WeightsCache {
     weights: HashMap<WeightsKey, Arc<TristimulusWeights>>,
     masks: HashMap<(usize, u64), CachedMask>,
+    /// The spectral terms of a database metal (under a varnish) on a cached
+    /// viewing's evaluated wavelengths, keyed by the addresses of both (kept
+    /// alive by the entry) and the varnish.
+    terms: HashMap<TermsKey, CachedTerms>,
 }
+
+/// Metal table address, viewing address, varnish index (Cauchy?, bits).
+type TermsKey = (usize, usize, Option<(bool, u64, u64)>);
 
 /// The needed wavelengths of a viewing with the weights they were made from.
 type CachedMask = (Arc<TristimulusWeights>, Arc<Needed>);
+
+/// A metal's terms on a viewing's wavelengths, with the two they came from.
+type CachedTerms = (Arc<MetalTable>, Arc<Needed>, Arc<SpectralTerms>);
 
 const WEIGHTS_CACHE_ENTRIES: usize = 256;
 
@@ -114,6 +129,7 @@ fn weights_cache() -> &'static Mutex<WeightsCache> {
         Mutex::new(WeightsCache {
             weights: HashMap::new(),
             masks: HashMap::new(),
+            terms: HashMap::new(),
         })
     })
 }
@@ -244,19 +260,18 @@ fn parse_viewing(obj: &Obj, limits: &Limits) -> Result<Viewing, ApiError> {
         Some("astm-e308") => Method::AstmE308,
         _ => Method::Integrate,
     };
-    let wavelengths = match obj.get("wavelengths_nm") {
-        Some(v) => parse_wavelengths(v, limits.max_wavelengths)?,
-        None => {
-            let (a, b, s) = default_color_grid(&illuminant, method);
-            arange(a, b, s)
-        }
+    let listed = match obj.get("wavelengths_nm") {
+        Some(v) => Some(parse_wavelengths(v, limits.max_wavelengths)?),
+        None => None,
     };
     let cache_key = match &illuminant {
         Illuminant::Standard(s) => Some(WeightsKey {
             illuminant: s.as_str(),
             observer: observer.as_str(),
             e308: method == Method::AstmE308,
-            wavelengths: wavelengths.iter().map(|l| l.to_bits()).collect(),
+            wavelengths: listed
+                .as_ref()
+                .map(|w| w.iter().map(|l| l.to_bits()).collect()),
         }),
         Illuminant::Custom { .. } => None,
     };
@@ -275,7 +290,10 @@ fn parse_viewing(obj: &Obj, limits: &Limits) -> Result<Viewing, ApiError> {
             cache_key,
         });
     }
-    let wavelengths = &wavelengths;
+    let wavelengths = &listed.unwrap_or_else(|| {
+        let (a, b, s) = default_color_grid(&illuminant, method);
+        arange(a, b, s)
+    });
     let weights = match method {
         Method::Integrate => integrate_weights(wavelengths, &illuminant, observer),
         Method::AstmE308 => astm_e308_weights(wavelengths, &illuminant, observer),
@@ -346,7 +364,14 @@ fn colors(
         viewing.needed(scene.tolerance)
     };
     let (evaluated, kept_weights) = (&needed.evaluated, &needed.weights);
-    let request = build_job(scene, geometries, evaluated, limits, false)?;
+    let terms = match (
+        &scene.material,
+        include_spectrum || viewing.cache_key.is_none(),
+    ) {
+        (Material::Metal(table), false) => Some(cached_terms(scene, table, &needed)?),
+        _ => None,
+    };
+    let request = build_job_with(scene, geometries, evaluated, terms, limits, false)?;
     let output = request
         .job
         .run(cancel)
@@ -381,6 +406,44 @@ fn colors(
         })
         .collect();
     Ok((results, output.plan, needed))
+}
+
+/// The spectral terms of `scene` (its metal, the database's `table`) on the
+/// evaluated wavelengths of a cached viewing (`needed`), from the cache:
+/// sampling a table and preparing the relative indices on ~100 wavelengths
+/// is a tenth of a one-geometry colour request.
+fn cached_terms(
+    scene: &Scene,
+    table: &Arc<MetalTable>,
+    needed: &Arc<Needed>,
+) -> Result<Arc<SpectralTerms>, ApiError> {
+    let varnish = scene.surface.varnish.map(|v| match v.index {
+        VarnishIndex::Constant(n) => (false, n.to_bits(), 0),
+        VarnishIndex::Cauchy { a, b_um2 } => (true, a.to_bits(), b_um2.to_bits()),
+    });
+    let key = (
+        Arc::as_ptr(table) as usize,
+        Arc::as_ptr(needed) as usize,
+        varnish,
+    );
+    if let Some(terms) = weights_cache().lock().ok().and_then(|c| {
+        c.terms
+            .get(&key)
+            .filter(|(t, n, _)| Arc::ptr_eq(t, table) && Arc::ptr_eq(n, needed))
+            .map(|(_, _, terms)| terms.clone())
+    }) {
+        return Ok(terms);
+    }
+    let terms = Arc::new(scene.spectral_terms(&needed.evaluated)?);
+    if let Ok(mut cache) = weights_cache().lock() {
+        if cache.terms.len() >= WEIGHTS_CACHE_ENTRIES {
+            cache.terms.clear();
+        }
+        cache
+            .terms
+            .insert(key, (table.clone(), needed.clone(), terms.clone()));
+    }
+    Ok(terms)
 }
 
 /// Why wavelengths were skipped, for the plan.
@@ -927,4 +990,38 @@ pub fn multiangle_response(
     cancel: &AtomicBool,
 ) -> Result<(Vec<u8>, Format), ApiError> {
     prepare_multiangle(body, db, limits, format)?.answer(limits, cancel)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The cached terms are the scene's own, and the same metal and viewing
+    /// under another varnish get their own.
+    #[test]
+    fn cached_terms_are_the_scenes_and_keyed_by_varnish() {
+        let db = Database::embedded();
+        let limits = Limits::default();
+        for varnish in [
+            "null",
+            r#"{"index": 1.5}"#,
+            r#"{"index": {"cauchy": {"a": 1.5, "b_um2": 0.004}}}"#,
+        ] {
+            let body = format!(
+                r#"{{"material": {{"metal": "al"}}, "roughness": {{"m": 0.1}}, "varnish": {varnish},
+                    "geometry": [{{"incidence_deg": 45, "observation_deg": 40}}]}}"#
+            );
+            let prepared = prepare_color(body.as_bytes(), &db, &limits, Format::Json).unwrap();
+            let Material::Metal(table) = &prepared.scene.material else {
+                panic!("al is a database metal");
+            };
+            let needed = prepared.viewing.needed(prepared.scene.tolerance);
+            let terms = cached_terms(&prepared.scene, table, &needed).unwrap();
+            let again = cached_terms(&prepared.scene, table, &needed).unwrap();
+            assert!(Arc::ptr_eq(&terms, &again), "{varnish}: not cached");
+            let fresh = prepared.scene.spectral_terms(&needed.evaluated).unwrap();
+            assert_eq!(terms.per_wavelength(), fresh.per_wavelength(), "{varnish}");
+            assert_eq!(terms.varnish_kind(), fresh.varnish_kind(), "{varnish}");
+        }
+    }
 }

@@ -2,6 +2,8 @@
 //! field, so each validation message names the field at fault and what is
 //! allowed (API.md §"Errors").
 
+use std::borrow::Cow;
+
 use serde_json::{Map, Value};
 
 use super::error::ApiError;
@@ -44,7 +46,23 @@ pub fn join(parent: &str, key: &str) -> String {
 /// An object being read, with its path.
 pub struct Obj<'a> {
     map: &'a Map<String, Value>,
-    path: String,
+    path: Path,
+}
+
+/// Where an object sits in the body; an item of a list is only formatted
+/// (`geometry[12]`) for a message, not once per item.
+enum Path {
+    Owned(String),
+    Item(&'static str, usize),
+}
+
+impl Path {
+    fn text(&self) -> Cow<'_, str> {
+        match self {
+            Path::Owned(p) => Cow::Borrowed(p),
+            Path::Item(list, i) => Cow::Owned(format!("{list}[{i}]")),
+        }
+    }
 }
 
 impl<'a> Obj<'a> {
@@ -52,32 +70,42 @@ impl<'a> Obj<'a> {
     pub fn root(map: &'a Map<String, Value>) -> Self {
         Obj {
             map,
-            path: String::new(),
+            path: Path::Owned(String::new()),
         }
     }
 
     /// Reads `value` at `path` as an object.
     pub fn new(value: &'a Value, path: &str) -> Result<Self, ApiError> {
+        Self::at(value, || Path::Owned(path.to_string()))
+    }
+
+    /// Reads item `index` of the list `list` (a top-level field) as an
+    /// object.
+    pub fn item(value: &'a Value, list: &'static str, index: usize) -> Result<Self, ApiError> {
+        Self::at(value, || Path::Item(list, index))
+    }
+
+    fn at(value: &'a Value, path: impl FnOnce() -> Path) -> Result<Self, ApiError> {
         match value {
-            Value::Object(map) => Ok(Obj {
-                map,
-                path: path.to_string(),
-            }),
-            other => Err(ApiError::invalid(
-                path,
-                format!("{} must be an object, not {}", display(path), kind(other)),
-            )),
+            Value::Object(map) => Ok(Obj { map, path: path() }),
+            other => {
+                let path = path().text().into_owned();
+                Err(ApiError::invalid(
+                    &path,
+                    format!("{} must be an object, not {}", display(&path), kind(other)),
+                ))
+            }
         }
     }
 
     /// Path of this object.
-    pub fn path(&self) -> &str {
-        &self.path
+    pub fn path(&self) -> Cow<'_, str> {
+        self.path.text()
     }
 
     /// Path of a member.
     pub fn field(&self, key: &str) -> String {
-        join(&self.path, key)
+        join(&self.path.text(), key)
     }
 
     /// True when `key` is present and not null.
@@ -98,7 +126,7 @@ impl<'a> Obj<'a> {
                     self.field(key),
                     format!(
                         "unknown field '{key}' in {}; allowed: {}",
-                        display(&self.path),
+                        display(&self.path.text()),
                         allowed.join(", ")
                     ),
                 ));
@@ -121,6 +149,17 @@ impl<'a> Obj<'a> {
     pub fn number(&self, key: &str, what: &str) -> Result<f64, ApiError> {
         let v = self.required(key, what)?;
         finite(v).ok_or_else(|| not_a_number(v, &self.field(key), what))
+    }
+
+    /// A required number that must lie in [lo, hi] (`what` says what is
+    /// allowed); the member's path is built only for a message.
+    pub fn number_in(&self, key: &str, lo: f64, hi: f64, what: &str) -> Result<f64, ApiError> {
+        let x = self.number(key, what)?;
+        if x >= lo && x <= hi {
+            Ok(x)
+        } else {
+            in_range(x, lo, hi, &self.field(key), what)
+        }
     }
 
     /// An optional number.

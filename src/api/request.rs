@@ -110,6 +110,14 @@ pub struct Scene {
     pub precision: Precision,
 }
 
+impl Scene {
+    /// The material and varnish terms of the scene on `wavelengths_nm`.
+    pub fn spectral_terms(&self, wavelengths_nm: &[f64]) -> Result<SpectralTerms, ApiError> {
+        let index = self.material.sample(wavelengths_nm, "wavelengths_nm")?;
+        Ok(SpectralTerms::new(&index, self.surface.varnish.as_ref()))
+    }
+}
+
 /// Keys of the scene object.
 pub const SCENE_KEYS: [&str; 7] = [
     "material",
@@ -273,6 +281,9 @@ const ROUGHNESS_FORMS: &str = "{\"m\": <slope rms>} or {\"m_parallel\": ..., \"m
 fn slope(obj: &Obj, key: &str) -> Result<f64, ApiError> {
     let what = "an r.m.s. facet slope between 1e-6 and 100";
     let m = obj.number(key, what)?;
+    if (ROUGHNESS_RANGE[0]..=ROUGHNESS_RANGE[1]).contains(&m) {
+        return Ok(m);
+    }
     in_range(
         m,
         ROUGHNESS_RANGE[0],
@@ -485,8 +496,8 @@ fn axis(v: &Value, path: &str, lo: f64, hi: f64, what: &str) -> Result<(f64, f64
         Value::Object(_) => {
             let o = Obj::new(v, path)?;
             o.only(&["start", "stop", "step"])?;
-            let start = in_range(o.number("start", what)?, lo, hi, &o.field("start"), what)?;
-            let stop = in_range(o.number("stop", what)?, lo, hi, &o.field("stop"), what)?;
+            let start = o.number_in("start", lo, hi, what)?;
+            let stop = o.number_in("stop", lo, hi, what)?;
             let step = o.number("step", "a step > 0")?;
             if start > stop {
                 return Err(ApiError::invalid(
@@ -541,26 +552,14 @@ pub fn parse_geometry(v: &Value, max: usize) -> Result<Vec<Geometry>, ApiError> 
                 .iter()
                 .enumerate()
                 .map(|(i, item)| {
-                    let p = format!("geometry[{i}]");
-                    let o = Obj::new(item, &p)?;
+                    let o = Obj::item(item, path, i)?;
                     o.only(&["incidence_deg", "observation_deg", "azimuth_deg"])?;
                     let g = Geometry {
-                        incidence_deg: in_range(
-                            o.number("incidence_deg", INCIDENCE)?,
-                            0.0,
-                            90.0,
-                            &o.field("incidence_deg"),
-                            INCIDENCE,
-                        )?,
-                        observation_deg: in_range(
-                            o.number("observation_deg", OBSERVATION)?,
-                            0.0,
-                            90.0,
-                            &o.field("observation_deg"),
-                            OBSERVATION,
-                        )?,
+                        incidence_deg: o.number_in("incidence_deg", 0.0, 90.0, INCIDENCE)?,
+                        observation_deg: o.number_in("observation_deg", 0.0, 90.0, OBSERVATION)?,
                         azimuth_deg: match o.opt_number("azimuth_deg", AZIMUTH)? {
                             None => 0.0,
+                            Some(a) if (-180.0..=180.0).contains(&a) => a,
                             Some(a) => {
                                 in_range(a, -180.0, 180.0, &o.field("azimuth_deg"), AZIMUTH)?
                             }
@@ -641,8 +640,9 @@ pub fn parse_wavelengths(v: &Value, max: usize) -> Result<Vec<f64>, ApiError> {
                 return Err(too_many(items.len()));
             }
             let w = numbers(v, path, WAVELENGTH)?;
-            for (i, &l) in w.iter().enumerate() {
-                in_range(l, WAVELENGTH_RANGE[0], WAVELENGTH_RANGE[1], &format!("{path}[{i}]"), WAVELENGTH)?;
+            let [lo, hi] = WAVELENGTH_RANGE;
+            if let Some(i) = w.iter().position(|l| !(lo..=hi).contains(l)) {
+                in_range(w[i], lo, hi, &format!("{path}[{i}]"), WAVELENGTH)?;
             }
             Ok(w)
         }
@@ -761,6 +761,26 @@ pub fn build_job(
     limits: &Limits,
     varnish_specular: bool,
 ) -> Result<BrdfRequest, ApiError> {
+    build_job_with(
+        scene,
+        geometries,
+        wavelengths,
+        None,
+        limits,
+        varnish_specular,
+    )
+}
+
+/// [`build_job`] with the spectral terms of `scene` on `wavelengths` already
+/// made (`terms`, e.g. from a cache), or making them when `None`.
+pub fn build_job_with(
+    scene: &Scene,
+    geometries: Vec<Geometry>,
+    wavelengths: &[f64],
+    terms: Option<Arc<SpectralTerms>>,
+    limits: &Limits,
+    varnish_specular: bool,
+) -> Result<BrdfRequest, ApiError> {
     check_light_geometry(&scene.light, &geometries)?;
     if let Some(v) = &scene.surface.varnish {
         if let Some(&l) = wavelengths
@@ -789,7 +809,13 @@ pub fn build_job(
             limits.max_work
         )));
     }
-    let index = scene.material.sample(wavelengths, "wavelengths_nm")?;
+    let terms = match terms {
+        Some(terms) => {
+            debug_assert_eq!(terms.wavelengths_nm, wavelengths);
+            terms
+        }
+        None => Arc::new(scene.spectral_terms(wavelengths)?),
+    };
     let varnish_specular = scene.surface.varnish.filter(|_| varnish_specular).map(|v| {
         let mut rs = Vec::with_capacity(samples);
         for g in &geometries {
@@ -808,7 +834,7 @@ pub fn build_job(
             light: scene.light,
             tolerance: scene.tolerance,
             limits: limits.quadrature,
-            terms: SpectralTerms::new(&index, scene.surface.varnish.as_ref()),
+            terms,
             geometries,
             precision: scene.precision,
         },

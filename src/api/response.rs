@@ -207,7 +207,7 @@ pub fn brdf_answer(
         .run(cancel)
         .map_err(|_| ApiError::timeout(limits.timeout_s))?;
     Ok(BrdfDocument {
-        wavelengths_nm: job.terms.wavelengths_nm,
+        wavelengths_nm: job.terms.wavelengths_nm.clone(),
         geometries: job.geometries,
         values: output.values,
         varnish_specular: request.varnish_specular,
