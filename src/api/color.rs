@@ -691,7 +691,7 @@ pub fn difference_response(body: &[u8]) -> Result<Vec<u8>, ApiError> {
         .iter()
         .enumerate()
         .map(|(i, item)| {
-            let o = Obj::new(item, &format!("pairs[{i}]"))?;
+            let o = Obj::item(item, "pairs", i)?;
             o.only(&["lab1", "lab2"])?;
             let (a, b) = (lab(&o, "lab1")?, lab(&o, "lab2")?);
             Ok(serde_json::json!({"de2000": delta_e_2000(a, b), "de76": delta_e_76(a, b)}))

@@ -52,14 +52,14 @@ pub struct Obj<'a> {
 /// Where an object sits in the body; an item of a list is only formatted
 /// (`geometry[12]`) for a message, not once per item.
 enum Path {
-    Owned(String),
+    Named(Cow<'static, str>),
     Item(&'static str, usize),
 }
 
 impl Path {
     fn text(&self) -> Cow<'_, str> {
         match self {
-            Path::Owned(p) => Cow::Borrowed(p),
+            Path::Named(p) => Cow::Borrowed(p),
             Path::Item(list, i) => Cow::Owned(format!("{list}[{i}]")),
         }
     }
@@ -70,13 +70,14 @@ impl<'a> Obj<'a> {
     pub fn root(map: &'a Map<String, Value>) -> Self {
         Obj {
             map,
-            path: Path::Owned(String::new()),
+            path: Path::Named(Cow::Borrowed("")),
         }
     }
 
-    /// Reads `value` at `path` as an object.
-    pub fn new(value: &'a Value, path: &str) -> Result<Self, ApiError> {
-        Self::at(value, || Path::Owned(path.to_string()))
+    /// Reads `value` at `path` as an object (a literal path is not copied).
+    pub fn new(value: &'a Value, path: impl Into<Cow<'static, str>>) -> Result<Self, ApiError> {
+        let path = path.into();
+        Self::at(value, || Path::Named(path))
     }
 
     /// Reads item `index` of the list `list` (a top-level field) as an
@@ -189,8 +190,13 @@ impl<'a> Obj<'a> {
     }
 
     /// A member object.
-    pub fn object(&self, key: &str, what: &str) -> Result<Obj<'a>, ApiError> {
-        Obj::new(self.required(key, what)?, &self.field(key))
+    pub fn object(&self, key: &'static str, what: &str) -> Result<Obj<'a>, ApiError> {
+        let value = self.required(key, what)?;
+        match &self.path {
+            // A member of the body: its path is its key.
+            Path::Named(p) if p.is_empty() => Obj::new(value, key),
+            _ => Obj::new(value, self.field(key)),
+        }
     }
 }
 

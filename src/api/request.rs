@@ -324,7 +324,7 @@ fn parse_roughness(obj: &Obj) -> Result<Roughness, ApiError> {
     }
 }
 
-fn parse_varnish(v: &Value, path: &str) -> Result<Varnish, ApiError> {
+fn parse_varnish(v: &Value, path: &'static str) -> Result<Varnish, ApiError> {
     let obj = Obj::new(v, path)?;
     obj.only(&["index"])?;
     let index = obj.required(
@@ -487,7 +487,13 @@ fn parse_light(obj: &Obj) -> Result<Light, ApiError> {
 }
 
 /// A number or a {start, stop, step} range, for angles and wavelengths.
-fn axis(v: &Value, path: &str, lo: f64, hi: f64, what: &str) -> Result<(f64, f64, f64), ApiError> {
+fn axis(
+    v: &Value,
+    path: &'static str,
+    lo: f64,
+    hi: f64,
+    what: &str,
+) -> Result<(f64, f64, f64), ApiError> {
     match v {
         Value::Number(_) => {
             let x = in_range(number(v, path, what)?, lo, hi, path, what)?;

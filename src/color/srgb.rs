@@ -88,13 +88,15 @@ pub struct Srgb {
 impl Srgb {
     /// `#rrggbb` of the encoded, clipped components.
     pub fn hex(&self) -> String {
-        let byte = |v: f64| (v * 255.0).round() as u8;
-        format!(
-            "#{:02x}{:02x}{:02x}",
-            byte(self.encoded[0]),
-            byte(self.encoded[1]),
-            byte(self.encoded[2])
-        )
+        const DIGITS: &[u8; 16] = b"0123456789abcdef";
+        let mut hex = String::with_capacity(7);
+        hex.push('#');
+        for v in self.encoded {
+            let byte = (v * 255.0).round() as u8;
+            hex.push(DIGITS[usize::from(byte >> 4)] as char);
+            hex.push(DIGITS[usize::from(byte & 15)] as char);
+        }
+        hex
     }
 }
 
@@ -135,6 +137,17 @@ mod tests {
             assert!((v - 1.0).abs() < 1e-3);
         }
         assert_eq!(s.hex(), "#ffffff");
+    }
+
+    #[test]
+    fn hex_rounds_each_encoded_component_to_a_byte() {
+        let s = Srgb {
+            linear: [0.0; 3],
+            // 0.5 · 255 = 127.5 rounds up; 0.0627 · 255 = 15.99 to 0x10.
+            encoded: [0.0, 0.5, 0.0627],
+            in_gamut: true,
+        };
+        assert_eq!(s.hex(), "#008010");
     }
 
     #[test]
