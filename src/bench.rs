@@ -97,7 +97,8 @@ fn brdf_samples_per_s(pairs: &[Pair], wavelengths: usize, duration: Duration) ->
 /// The rate is the lanes' from f32 stroke-frame pairs (h∥, h⊥, h_z, cos ψ,
 /// cos θ) into f32 values, as an f32 renderer's BRDF is timed from f32
 /// directions in its local frame: every per-sample step of the model (the
-/// exponent, D, G, F's series, the certification) is in it. The second
+/// exponent, D, G, F's series, the certification and the scan for values
+/// to recompute) is in it. The second
 /// rate is from the f64 pairs the exact path starts from, rounding them
 /// into those lanes (and the values back to f64) included.
 fn fast_samples_per_s(pairs: &[Pair], duration: Duration) -> FastRates {
@@ -117,7 +118,11 @@ fn fast_samples_per_s(pairs: &[Pair], duration: Duration) -> FastRates {
             .enumerate()
             .for_each(|(k, (out, upper))| {
                 let lanes = lanes.slice(k * chunk..k * chunk + out.len());
-                std::hint::black_box(scene.evaluate_lanes(lanes, out, upper));
+                let lower = scene.evaluate_lanes(lanes, out, upper);
+                // The certification consulted, as the engine does.
+                let mut uncertain = 0usize;
+                fast::for_each_needing_exact(upper, lower as f64, |_| uncertain += 1);
+                std::hint::black_box(uncertain);
             });
     });
     let from_f64 = rate(duration, || {

@@ -14,8 +14,9 @@
 //!
 //! The lobe (everything but F, the Beckmann exponent included) is evaluated
 //! in f32 from the components of the f64 [`Pair`], rotated into the stroke
-//! frame in f64 and rounded once ([`FastPairs`]). Counting first-order roundings of u = 2⁻²⁴ through the
-//! operations of `lane` gives a relative bound β = (C₀ + C₁x)·u per lane,
+//! frame in f64 and rounded once ([`FastPairs`]). Counting first-order
+//! roundings of u = 2⁻²⁴ through the operations of `lane` gives a relative
+//! bound β = (C₀ + C₁x)·u per lane,
 //! x being the Beckmann exponent (its relative error C₁u becomes an absolute
 //! error C₁u·x of the exponent, and so a relative error of e^−x):
 //!
@@ -279,8 +280,28 @@ pub fn float32_keeps_promise(largest: f64) -> bool {
 /// below [`NEGLIGIBLE`] of the largest, in which case the fast values
 /// (between 0 and `upper`) are within [`REL_ERROR`] of the largest.
 pub fn needs_exact(upper: f32, largest_lower: f64) -> bool {
-    // NaN never occurs (`upper` is finite or ∞) but would count as needed.
-    upper.is_nan() || upper as f64 > NEGLIGIBLE * largest_lower
+    above(upper, negligible_below(largest_lower))
+}
+
+/// The largest f32 ≤ [`NEGLIGIBLE`] · `largest_lower`: an f32 `upper`
+/// exceeds that product exactly when it exceeds this, so that the test
+/// stays in f32 (and vectorises).
+fn negligible_below(largest_lower: f64) -> f32 {
+    let t = NEGLIGIBLE * largest_lower;
+    let t32 = t as f32;
+    if t32 as f64 > t {
+        // Rounded up: step down to the f32 below (t32 > t ≥ 0).
+        f32::from_bits(t32.to_bits() - 1)
+    } else {
+        t32
+    }
+}
+
+/// `upper` above the threshold; NaN (which never occurs: `upper` is finite
+/// or ∞) counts as above.
+#[inline(always)]
+fn above(upper: f32, threshold: f32) -> bool {
+    !(upper <= threshold)
 }
 
 impl FastScene {
@@ -606,13 +627,14 @@ impl FastScene {
 /// Calls `f(i)` for every `i` with [`needs_exact`]`(upper[i], largest_lower)`,
 /// scanning 64 at a time with a vectorisable test (the usual answer is none).
 pub fn for_each_needing_exact(upper: &[f32], largest_lower: f64, mut f: impl FnMut(usize)) {
+    let threshold = negligible_below(largest_lower);
     for (c, chunk) in upper.chunks(64).enumerate() {
         if chunk
             .iter()
-            .fold(false, |any, &u| any | needs_exact(u, largest_lower))
+            .fold(false, |any, &u| any | above(u, threshold))
         {
             for (i, &u) in chunk.iter().enumerate() {
-                if needs_exact(u, largest_lower) {
+                if above(u, threshold) {
                     f(c * 64 + i);
                 }
             }
@@ -1292,6 +1314,32 @@ mod tests {
         assert!(!float32_keeps_promise(1.1e-32));
         assert!(!float32_keeps_promise(1.4e-51));
         assert!(!float32_keeps_promise(1e39));
+    }
+
+    /// The f32 threshold decides exactly as the f64 comparison it replaces.
+    #[test]
+    fn the_f32_threshold_is_the_f64_comparison() {
+        for largest in [0.0, 1e-300, 3.0e-33, 1.0, 0.1, 7.3e12, 1e300, f64::INFINITY] {
+            let t = NEGLIGIBLE * largest;
+            let t32 = negligible_below(largest);
+            for u in [
+                0.0,
+                t32,
+                f32::from_bits(t32.to_bits().saturating_add(1)),
+                t as f32,
+                1e-30,
+                1.0,
+                f32::INFINITY,
+                f32::NAN,
+            ] {
+                let want = u.is_nan() || u as f64 > t;
+                assert_eq!(
+                    needs_exact(u, largest),
+                    want,
+                    "u = {u:e}, largest = {largest:e}"
+                );
+            }
+        }
     }
 
     #[test]
