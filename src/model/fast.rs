@@ -301,7 +301,7 @@ fn negligible_below(largest_lower: f64) -> f32 {
 /// or ∞) counts as above.
 #[inline(always)]
 fn above(upper: f32, threshold: f32) -> bool {
-    !(upper <= threshold)
+    upper > threshold || upper.is_nan()
 }
 
 impl FastScene {
