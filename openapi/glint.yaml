@@ -1533,7 +1533,8 @@ components:
         (`plan.fast.exact_wavelengths`). The fast path covers collimated
         light (any varnish; a dispersive one has its lanes per wavelength
         and a looser bound, so more of its values are recomputed) and at
-        least 4096 geometries; other requests run exactly and say why in
+        least 4096 geometries (512 when every wavelength's fit of F is
+        cached from an earlier request); other requests run exactly and say why in
         `plan.precision_note`. Either way a `fast` answer carries f32
         numbers (the shortest decimal form of each f32 in JSON, `<f4` in
         `.npy`), unless its largest value is below 1.2e-32, where f32 could

@@ -32,8 +32,8 @@ pub struct BrdfJob {
     pub tolerance: f64,
     /// Quadrature budget per geometry.
     pub limits: QuadratureLimits,
-    /// Per-wavelength indices.
-    /// Shared: colour requests on a cached viewing reuse one.
+    /// Per-wavelength indices (shared: colour requests on a cached viewing
+    /// reuse one).
     pub terms: Arc<SpectralTerms>,
     /// The geometries, in response order.
     pub geometries: Vec<Geometry>,
@@ -154,6 +154,10 @@ const SEQUENTIAL_MAX_SAMPLES: usize = 8192;
 /// about as much per wavelength as ~2000 exact evaluations (BENCHMARKS.md),
 /// which fewer geometries do not earn back.
 pub const FAST_MIN_GEOMETRIES: usize = 4096;
+/// The same once every wavelength's fit is cached from an earlier request:
+/// the lanes then cost a third of the exact batch path per sample, and one
+/// block of them earns back the scene's setup.
+pub const FAST_MIN_GEOMETRIES_CACHED: usize = fast::BLOCK;
 
 /// Fits of F by relative index, kept across requests: fitting is ~18 µs a
 /// wavelength and print workflows repeat their metals and grids. Bounded
@@ -167,6 +171,15 @@ fn fit_cache() -> &'static Mutex<FitCache> {
 type FitCache = HashMap<(u64, u64), Option<FresnelFit>>;
 
 const FIT_CACHE_ENTRIES: usize = 16_384;
+
+/// The fits of `indices` if the cache holds every one of them.
+fn cached_fits(indices: &[FresnelIndex]) -> Option<Vec<Option<FresnelFit>>> {
+    let cache = fit_cache().lock().ok()?;
+    indices
+        .iter()
+        .map(|i| cache.get(&i.key()).cloned())
+        .collect()
+}
 
 /// The fits of `indices`: from the cache, the missing ones fitted across
 /// the pool and remembered.
@@ -310,12 +323,11 @@ impl BrdfJob {
         Some(Ok(()))
     }
 
-    /// `precision: "fast"`: collimated light, enough geometries (any
-    /// varnish; a dispersive one has its lanes per wavelength). Blocks of geometries through the f32
-    /// lanes of [`crate::model::fast`] across the pool; then, once the
-    /// request's largest value is bounded, the exact recomputation of every
-    /// geometry whose bound was too loose and whose values are not
-    /// negligible. `Err(note)` says why it does not apply.
+    /// `precision: "fast"`: collimated light (any varnish; a dispersive one
+    /// has its lanes per wavelength) and enough geometries — 4096, or 512
+    /// when every wavelength's fit of F is cached. Small jobs run on the
+    /// calling thread, others across the pool ([`Self::fast_across_pool`]).
+    /// `Err(note)` says why it does not apply.
     fn run_fast(
         &self,
         cancel: &AtomicBool,
@@ -326,11 +338,17 @@ impl BrdfJob {
             return Err("the fast path covers collimated light; extended and point sources are integrated exactly");
         }
         let (n_v, indices) = self.terms.per_wavelength();
-        if self.geometries.len() < FAST_MIN_GEOMETRIES {
-            return Err("below 4096 geometries the exact path is as fast (fitting F per wavelength does not pay off)");
+        let cached = cached_fits(&indices);
+        match cached {
+            None if self.geometries.len() < FAST_MIN_GEOMETRIES => {
+                return Err("below 4096 geometries the exact path is as fast (fitting F per wavelength does not pay off; from 512 once these wavelengths' fits are cached by an earlier request)");
+            }
+            Some(_) if self.geometries.len() < FAST_MIN_GEOMETRIES_CACHED => {
+                return Err("below 512 geometries the exact path is as fast (the fast scene's setup does not pay off)");
+            }
+            _ => {}
         }
-        let nl = indices.len();
-        let fits = fits_of(&indices);
+        let fits = cached.unwrap_or_else(|| fits_of(&indices));
         let scene = FastScene::with_varnish(
             &self.surface.roughness,
             self.surface.model,
@@ -338,6 +356,42 @@ impl BrdfJob {
             &indices,
             fits,
         );
+        let recomputed = if self.is_small() {
+            // On the calling thread: waking the pool would cost more.
+            let mut pairs = Vec::new();
+            block_pairs(&self.geometries, &mut pairs);
+            scene.evaluate(&pairs, values)
+        } else {
+            match self.fast_across_pool(&scene, cancel, values) {
+                Some(recomputed) => recomputed,
+                None => return Ok(Err(Cancelled)),
+            }
+        };
+        plan.collimated_geometries = self.geometries.len();
+        plan.quadrature_points = self.geometries.len();
+        plan.evaluation = "batch";
+        plan.precision = "fast";
+        plan.fast = Some(FastPlan {
+            rel_error_bound: fast::REL_ERROR,
+            negligible: fast::NEGLIGIBLE,
+            recomputed_geometries: recomputed,
+            exact_wavelengths: scene.exact_wavelengths(),
+            fresnel_series_degree: scene.max_degree(),
+        });
+        Ok(Ok(()))
+    }
+
+    /// [`Self::run_fast`]'s two passes across the pool: blocks of geometries
+    /// through the lanes, then, once the request's largest value is bounded,
+    /// the exact recomputation of the uncertain geometries that are not
+    /// negligible. Returns how many were recomputed, `None` if cancelled.
+    fn fast_across_pool(
+        &self,
+        scene: &FastScene,
+        cancel: &AtomicBool,
+        values: &mut [f64],
+    ) -> Option<usize> {
+        let nl = self.terms.len();
         let mut upper = vec![0.0f32; self.geometries.len()];
         let pair =
             |g: &Geometry| Pair::in_plane_deg(g.incidence_deg, g.observation_deg, g.azimuth_deg);
@@ -360,7 +414,7 @@ impl BrdfJob {
             )
             .reduce(|| 0.0, f64::max);
         if cancel.load(Ordering::Relaxed) {
-            return Ok(Err(Cancelled));
+            return None;
         }
         let recomputed: usize = values
             .par_chunks_mut(fast::BLOCK * nl)
@@ -378,21 +432,7 @@ impl BrdfJob {
                 count
             })
             .sum();
-        if cancel.load(Ordering::Relaxed) {
-            return Ok(Err(Cancelled));
-        }
-        plan.collimated_geometries = self.geometries.len();
-        plan.quadrature_points = self.geometries.len();
-        plan.evaluation = "batch";
-        plan.precision = "fast";
-        plan.fast = Some(FastPlan {
-            rel_error_bound: fast::REL_ERROR,
-            negligible: fast::NEGLIGIBLE,
-            recomputed_geometries: recomputed,
-            exact_wavelengths: scene.exact_wavelengths(),
-            fresnel_series_degree: scene.max_degree(),
-        });
-        Ok(Ok(()))
+        (!cancel.load(Ordering::Relaxed)).then_some(recomputed)
     }
 
     /// Evaluates every geometry, in parallel; returns `Err(Cancelled)` as soon
@@ -494,6 +534,73 @@ impl BrdfJob {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A job of `count` in-plane geometries on a metal used by no other test
+    /// (so that the fit cache's state is this test's).
+    fn job(count: usize, precision: Precision) -> BrdfJob {
+        use crate::model::{IndexSamples, Model, Roughness};
+        let samples = IndexSamples {
+            wavelengths_nm: vec![450.0, 650.0],
+            n: vec![0.3137, 0.2719],
+            kappa: vec![2.7137, 3.1337],
+        };
+        BrdfJob {
+            surface: Surface {
+                roughness: Roughness::anisotropic(0.15, 0.25, 30.0),
+                varnish: None,
+                model: Model::Physical,
+            },
+            light: Light::Collimated,
+            tolerance: 1e-4,
+            limits: QuadratureLimits::default(),
+            terms: Arc::new(SpectralTerms::new(&samples, None)),
+            geometries: (0..count)
+                .map(|i| Geometry {
+                    incidence_deg: (i % 30) as f64 * 3.0,
+                    observation_deg: (i / 30 % 30) as f64 * 3.0,
+                    azimuth_deg: if i % 2 == 0 { 0.0 } else { 90.0 },
+                })
+                .collect(),
+            precision,
+        }
+    }
+
+    #[test]
+    fn fast_runs_from_512_geometries_once_the_fits_are_cached() {
+        let cancel = AtomicBool::new(false);
+        let exact = job(600, Precision::Exact).run(&cancel).unwrap();
+        let fast_job = job(600, Precision::Fast);
+        let (_, indices) = fast_job.terms.per_wavelength();
+        assert!(cached_fits(&indices).is_none(), "another test fitted these");
+        // Not cached: 600 geometries do not pay for fitting F.
+        let first = fast_job.run(&cancel).unwrap();
+        assert_eq!(first.plan.precision, "exact");
+        assert!(first.plan.precision_note.unwrap().contains("4096"));
+        fits_of(&indices);
+        // Cached: the lanes run, on the calling thread (1200 samples).
+        let second = fast_job.run(&cancel).unwrap();
+        assert_eq!(
+            second.plan.precision, "fast",
+            "{:?}",
+            second.plan.precision_note
+        );
+        let largest = exact.values.iter().copied().fold(0.0, f64::max);
+        for (&f, &e) in second.values.iter().zip(&exact.values) {
+            let scale = if e >= fast::NEGLIGIBLE * largest {
+                e
+            } else {
+                largest
+            };
+            assert!(
+                (f - e).abs() <= fast::REL_ERROR * scale,
+                "fast {f:e}, exact {e:e}"
+            );
+        }
+        // Below one block, even cached fits do not pay.
+        let small = job(100, Precision::Fast).run(&cancel).unwrap();
+        assert_eq!(small.plan.precision, "exact");
+        assert!(small.plan.precision_note.unwrap().contains("512"));
+    }
 
     #[test]
     fn cached_fits_are_the_fits() {

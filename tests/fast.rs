@@ -118,10 +118,12 @@ async fn small_requests_and_integrals_run_exactly_and_say_why() {
     let exact = post(&base, &small).await;
     let fast = post(&base, &with_precision(&small, "fast")).await;
     assert_eq!(fast["plan"]["precision"], "exact");
-    assert!(fast["plan"]["precision_note"]
-        .as_str()
-        .unwrap()
-        .contains("4096 geometries"));
+    // Below 4096 geometries, or 512 if another test has cached these fits.
+    let note = fast["plan"]["precision_note"].as_str().unwrap();
+    assert!(
+        note.contains("geometries the exact path is as fast"),
+        "{note}"
+    );
     assert!(fast["plan"]["fast"].is_null());
     // Exact values, printed in the shortest form that reads back as the
     // same f32, as every "fast" answer is.
