@@ -2,67 +2,12 @@
 //! top of /v1/brdf, CGATS output parsed back, /v1/multiangle geometry and
 //! flop index, /v1/difference, and their bad inputs.
 
-use glint::api::{self, AppState, Limits};
+mod common;
+
+use common::start;
 use glint::color::cgats;
 use glint::color::cie::{Observer, StandardIlluminant, TABLE_LEN};
-use glint::spectral::Database;
 use serde_json::{json, Value};
-
-struct Server {
-    base: String,
-    client: reqwest::Client,
-}
-
-async fn start() -> Server {
-    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
-    let addr = listener.local_addr().unwrap();
-    tokio::spawn(api::serve(
-        listener,
-        AppState::new(Database::embedded(), Limits::default()),
-        std::future::pending(),
-    ));
-    Server {
-        base: format!("http://{addr}"),
-        client: reqwest::Client::new(),
-    }
-}
-
-impl Server {
-    async fn post(&self, path: &str, body: &Value) -> (u16, Value) {
-        let r = self
-            .client
-            .post(format!("{}{path}", self.base))
-            .body(body.to_string())
-            .send()
-            .await
-            .unwrap();
-        let status = r.status().as_u16();
-        (status, r.json().await.unwrap_or(Value::Null))
-    }
-
-    async fn post_text(
-        &self,
-        path: &str,
-        body: &Value,
-        accept: Option<&str>,
-    ) -> (u16, String, String) {
-        let mut req = self
-            .client
-            .post(format!("{}{path}", self.base))
-            .body(body.to_string());
-        if let Some(a) = accept {
-            req = req.header("accept", a);
-        }
-        let r = req.send().await.unwrap();
-        let status = r.status().as_u16();
-        let ct = r
-            .headers()
-            .get("content-type")
-            .map(|v| v.to_str().unwrap().to_string())
-            .unwrap_or_default();
-        (status, ct, r.text().await.unwrap())
-    }
-}
 
 fn f(v: &Value) -> f64 {
     v.as_f64().unwrap()

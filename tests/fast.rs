@@ -4,46 +4,11 @@
 //! the fast path, the plan that says what ran, float32 `.npy`, and the exact
 //! fallback where the fast path does not apply.
 
-use glint::api::{self, AppState, Limits};
+mod common;
+
+use common::{brdf_values as values, npy_parts, start};
 use glint::model::fast::{NEGLIGIBLE, REL_ERROR};
-use glint::spectral::Database;
 use serde_json::{json, Value};
-
-async fn start() -> String {
-    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
-    let addr = listener.local_addr().unwrap();
-    let state = AppState::new(Database::embedded(), Limits::default());
-    tokio::spawn(api::serve(listener, state, std::future::pending()));
-    format!("http://{addr}")
-}
-
-async fn post(base: &str, body: &Value) -> Value {
-    let r = reqwest::Client::new()
-        .post(format!("{base}/v1/brdf"))
-        .body(body.to_string())
-        .send()
-        .await
-        .unwrap();
-    let status = r.status().as_u16();
-    let answer: Value = r.json().await.unwrap();
-    assert_eq!(status, 200, "{answer}");
-    answer
-}
-
-fn values(answer: &Value) -> Vec<f64> {
-    answer["results"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .flat_map(|r| {
-            r["brdf"]
-                .as_array()
-                .unwrap()
-                .iter()
-                .map(|v| v.as_f64().unwrap())
-        })
-        .collect()
-}
 
 fn with_precision(body: &Value, precision: &str) -> Value {
     let mut b = body.clone();
@@ -62,7 +27,7 @@ fn grid() -> Value {
 
 #[tokio::test]
 async fn fast_answers_are_within_the_promise_of_exact() {
-    let base = start().await;
+    let s = start().await;
     let scenes = [
         json!({"material": {"metal": "al"}, "roughness": {"m_parallel": 0.2, "m_perpendicular": 0.3, "stroke_azimuth_deg": 20}}),
         json!({"material": {"metal": "au"}, "roughness": {"m": 0.05}, "varnish": {"index": 1.5}, "model": "paper"}),
@@ -75,8 +40,8 @@ async fn fast_answers_are_within_the_promise_of_exact() {
         let mut body = scene.clone();
         body["geometry"] = grid();
         body["wavelengths_nm"] = json!([420, 550, 680]);
-        let exact = post(&base, &body).await;
-        let fast = post(&base, &with_precision(&body, "fast")).await;
+        let exact = s.brdf(&body).await;
+        let fast = s.brdf(&with_precision(&body, "fast")).await;
         let plan = &fast["plan"];
         assert_eq!(plan["precision"], "fast", "{scene}: {plan}");
         assert_eq!(plan["value_type"], "float32", "{scene}: {plan}");
@@ -109,14 +74,14 @@ async fn fast_answers_are_within_the_promise_of_exact() {
 
 #[tokio::test]
 async fn small_requests_and_integrals_run_exactly_and_say_why() {
-    let base = start().await;
+    let s = start().await;
     let small = json!({
         "material": {"metal": "al"}, "roughness": {"m": 0.2},
         "geometry": {"incidence_deg": 30, "observation_deg": {"start": 0, "stop": 80, "step": 10}},
         "wavelengths_nm": [550]
     });
-    let exact = post(&base, &small).await;
-    let fast = post(&base, &with_precision(&small, "fast")).await;
+    let exact = s.brdf(&small).await;
+    let fast = s.brdf(&with_precision(&small, "fast")).await;
     assert_eq!(fast["plan"]["precision"], "exact");
     // Below 4096 geometries, or 512 if another test has cached these fits.
     let note = fast["plan"]["precision_note"].as_str().unwrap();
@@ -137,7 +102,7 @@ async fn small_requests_and_integrals_run_exactly_and_say_why() {
     extended["light"] = json!({"type": "extended", "incidence_range_deg": [28, 32]});
     extended["geometry"] = grid();
     extended["geometry"]["incidence_deg"] = json!(30);
-    let answer = post(&base, &with_precision(&extended, "fast")).await;
+    let answer = s.brdf(&with_precision(&extended, "fast")).await;
     assert_eq!(answer["plan"]["precision"], "exact");
     assert!(answer["plan"]["precision_note"]
         .as_str()
@@ -147,14 +112,15 @@ async fn small_requests_and_integrals_run_exactly_and_say_why() {
 
 #[tokio::test]
 async fn fast_npy_is_float32_with_the_json_values() {
-    let base = start().await;
+    let s = start().await;
     let body = json!({
         "material": {"metal": "ag"}, "roughness": {"m": 0.1}, "precision": "fast",
         "geometry": grid(), "wavelengths_nm": [450, 650]
     });
-    let json_values = values(&post(&base, &body).await);
-    let r = reqwest::Client::new()
-        .post(format!("{base}/v1/brdf"))
+    let json_values = values(&s.brdf(&body).await);
+    let r = s
+        .client
+        .post(format!("{}/v1/brdf", s.base))
         .header("accept", "application/x-npy")
         .body(body.to_string())
         .send()
@@ -164,14 +130,13 @@ async fn fast_npy_is_float32_with_the_json_values() {
     let plan: Value = serde_json::from_str(r.headers()["x-glint-plan"].to_str().unwrap()).unwrap();
     assert_eq!(plan["precision"], "fast");
     let bytes = r.bytes().await.unwrap();
-    let header_len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
-    let header = std::str::from_utf8(&bytes[10..10 + header_len]).unwrap();
+    let (header, data) = npy_parts(&bytes);
     assert!(header.contains("'descr': '<f4'"), "{header}");
     assert!(
         header.contains(&format!("'shape': ({}, 2)", 2 * 91 * 91)),
         "{header}"
     );
-    let data: Vec<f32> = bytes[10 + header_len..]
+    let data: Vec<f32> = data
         .chunks_exact(4)
         .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
         .collect();
@@ -186,7 +151,7 @@ async fn fast_npy_is_float32_with_the_json_values() {
 /// property test, where the lanes had certified its underflow as a zero).
 #[tokio::test]
 async fn values_below_float32_range_are_answered_in_float64() {
-    let base = start().await;
+    let s = start().await;
     let body = json!({
         "material": {"n": 0.02, "k": 9.613255956895113},
         "roughness": {"m_parallel": 5.0, "m_perpendicular": 3.527945080031028e-4, "stroke_azimuth_deg": -99.85857129495335},
@@ -194,13 +159,14 @@ async fn values_below_float32_range_are_answered_in_float64() {
         "geometry": {"incidence_deg": 89.999999, "observation_deg": 89.999999, "azimuth_deg": -10.554963326191043},
         "wavelengths_nm": [550]
     });
-    let exact = values(&post(&base, &body).await);
+    let exact = values(&s.brdf(&body).await);
     assert!(exact[0] > 0.0 && exact[0] < 1e-45, "{exact:?}");
-    let fast = post(&base, &with_precision(&body, "fast")).await;
+    let fast = s.brdf(&with_precision(&body, "fast")).await;
     assert_eq!(fast["plan"]["value_type"], "float64");
     assert_eq!(values(&fast), exact);
-    let r = reqwest::Client::new()
-        .post(format!("{base}/v1/brdf"))
+    let r = s
+        .client
+        .post(format!("{}/v1/brdf", s.base))
         .header("accept", "application/x-npy")
         .body(with_precision(&body, "fast").to_string())
         .send()
@@ -208,9 +174,8 @@ async fn values_below_float32_range_are_answered_in_float64() {
         .unwrap();
     assert_eq!(r.status().as_u16(), 200);
     let bytes = r.bytes().await.unwrap();
-    let header_len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
-    let header = std::str::from_utf8(&bytes[10..10 + header_len]).unwrap();
+    let (header, data) = npy_parts(&bytes);
     assert!(header.contains("'descr': '<f8'"), "{header}");
-    let data = f64::from_le_bytes(bytes[10 + header_len..].try_into().unwrap());
+    let data = f64::from_le_bytes(data.try_into().unwrap());
     assert_eq!(data, exact[0]);
 }

@@ -4,7 +4,10 @@
 
 use std::time::Duration;
 
-use glint::api::{self, AppState, Limits, ROUTES};
+mod common;
+
+use common::{brdf_values, npy_parts, start, start_with};
+use glint::api::{Limits, ROUTES};
 use glint::model::light::evaluate;
 use glint::model::{
     Geometry, IndexSamples, Light, Model, QuadratureLimits, Roughness, SpectralTerms, Surface,
@@ -12,56 +15,6 @@ use glint::model::{
 };
 use glint::spectral::Database;
 use serde_json::{json, Value};
-
-struct Server {
-    base: String,
-    client: reqwest::Client,
-}
-
-async fn start_with(limits: Limits) -> Server {
-    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
-    let addr = listener.local_addr().unwrap();
-    let state = AppState::new(Database::embedded(), limits);
-    tokio::spawn(api::serve(listener, state, std::future::pending()));
-    Server {
-        base: format!("http://{addr}"),
-        client: reqwest::Client::new(),
-    }
-}
-
-async fn start() -> Server {
-    start_with(Limits::default()).await
-}
-
-impl Server {
-    async fn get(&self, path: &str) -> (u16, Value) {
-        let r = self
-            .client
-            .get(format!("{}{path}", self.base))
-            .send()
-            .await
-            .unwrap();
-        let status = r.status().as_u16();
-        (status, r.json().await.unwrap_or(Value::Null))
-    }
-
-    async fn post_raw(&self, path: &str, body: impl Into<reqwest::Body>) -> (u16, Value) {
-        let r = self
-            .client
-            .post(format!("{}{path}", self.base))
-            .header("content-type", "application/json")
-            .body(body)
-            .send()
-            .await
-            .unwrap();
-        let status = r.status().as_u16();
-        (status, r.json().await.unwrap_or(Value::Null))
-    }
-
-    async fn post(&self, path: &str, body: &Value) -> (u16, Value) {
-        self.post_raw(path, body.to_string()).await
-    }
-}
 
 fn paper_case() -> Value {
     json!({
@@ -862,27 +815,13 @@ async fn npy_answer_holds_the_same_values_as_json() {
             "collimated light has no skip rule"
         );
         let bytes = r.bytes().await.unwrap();
-        assert_eq!(&bytes[..6], b"\x93NUMPY");
-        let header_len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
-        let header = std::str::from_utf8(&bytes[10..10 + header_len]).unwrap();
+        let (header, data) = npy_parts(&bytes);
         assert!(header.contains("'shape': (10, 3)"), "{header}");
-        let data: Vec<f64> = bytes[10 + header_len..]
+        let data: Vec<f64> = data
             .chunks_exact(8)
             .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
             .collect();
-        let expected: Vec<f64> = json_answer["results"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .flat_map(|r| {
-                r["brdf"]
-                    .as_array()
-                    .unwrap()
-                    .iter()
-                    .map(|v| v.as_f64().unwrap())
-            })
-            .collect();
-        assert_eq!(data, expected);
+        assert_eq!(data, brdf_values(&json_answer));
     }
     let r = s
         .client
