@@ -432,8 +432,9 @@ paths:
         **Formats.** The response is JSON by default. CGATS.17 text
         (`application/x-cgats; charset=utf-8`), as read by print-workflow
         tools, is served when the query has `format=cgats` or, without a
-        `format` parameter, when the `Accept` header contains
-        `application/x-cgats`. `?format=json|cgats` wins over `Accept`; any
+        `format` parameter, when the `Accept` header prefers
+        `application/x-cgats` (by q-value, RFC 9110; ties and headers that
+        accept neither give JSON). `?format=json|cgats` wins over `Accept`; any
         other `format` value is 422 `invalid_parameter` (field `format`). The
         CGATS.17 layout is described with the 200 response below.
 
@@ -1044,7 +1045,9 @@ components:
       required: false
       description: |
         Response format of /v1/brdf: `json` (default) or `npy`. When present
-        it wins over the `Accept` header (`application/x-npy` selects npy).
+        it wins over the `Accept` header, which otherwise decides by q-value
+        (`application/x-npy` preferred to `application/json` selects npy;
+        ties and headers that accept neither give JSON).
         Any other value is 422 `invalid_parameter` with `field` = `format`.
       schema:
         type: string
