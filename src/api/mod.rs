@@ -229,13 +229,11 @@ async fn compute<T: Send + 'static>(
     }
 }
 
-async fn brdf(
-    State(state): State<AppState>,
-    headers: HeaderMap,
-    uri: Uri,
-    body: Body,
-) -> Result<Response, ApiError> {
-    let npy = wants_npy(&headers, &uri)?;
+// The handlers take the whole request: the `HeaderMap` and `Uri`
+// extractors would clone them.
+async fn brdf(State(state): State<AppState>, request: Request) -> Result<Response, ApiError> {
+    let (parts, body) = request.into_parts();
+    let npy = wants_npy(&parts.headers, &parts.uri)?;
     let bytes = read_body(body, state.limits.max_body_bytes).await?;
     let db = state.db.clone();
     let limits = state.limits;
@@ -439,12 +437,11 @@ type PrepareColor =
 
 async fn color_like(
     state: AppState,
-    headers: HeaderMap,
-    uri: Uri,
-    body: Body,
+    request: Request,
     prepare: PrepareColor,
 ) -> Result<Response, ApiError> {
-    let format = negotiate(&headers, &uri)?;
+    let (parts, body) = request.into_parts();
+    let format = negotiate(&parts.headers, &parts.uri)?;
     let bytes = read_body(body, state.limits.max_body_bytes).await?;
     let (db, limits) = (state.db.clone(), state.limits);
     let (out, format) = if bytes.len() <= INLINE_BODY_BYTES {
@@ -463,22 +460,12 @@ async fn color_like(
     Ok(formatted(out, format))
 }
 
-async fn color(
-    State(state): State<AppState>,
-    headers: HeaderMap,
-    uri: Uri,
-    body: Body,
-) -> Result<Response, ApiError> {
-    color_like(state, headers, uri, body, color::prepare_color).await
+async fn color(State(state): State<AppState>, request: Request) -> Result<Response, ApiError> {
+    color_like(state, request, color::prepare_color).await
 }
 
-async fn multiangle(
-    State(state): State<AppState>,
-    headers: HeaderMap,
-    uri: Uri,
-    body: Body,
-) -> Result<Response, ApiError> {
-    color_like(state, headers, uri, body, color::prepare_multiangle).await
+async fn multiangle(State(state): State<AppState>, request: Request) -> Result<Response, ApiError> {
+    color_like(state, request, color::prepare_multiangle).await
 }
 
 async fn difference(State(state): State<AppState>, body: Body) -> Result<Response, ApiError> {
