@@ -741,6 +741,10 @@ pub fn estimated_work(
     wavelengths: usize,
     limits: &Limits,
 ) -> f64 {
+    if matches!(scene.light, Light::Collimated) {
+        // One evaluation per geometry and wavelength.
+        return geometries.len() as f64 * wavelengths as f64;
+    }
     geometries
         .iter()
         .map(|g| {

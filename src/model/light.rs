@@ -511,7 +511,7 @@ pub fn typical_evaluations(
     roughness: &Roughness,
     limits: &QuadratureLimits,
 ) -> usize {
-    let w = lobe_width_deg(roughness);
+    let w = || lobe_width_deg(roughness);
     match *light {
         Light::Collimated => 1,
         Light::Extended {
@@ -519,6 +519,7 @@ pub fn typical_evaluations(
             azimuth_range_deg: [a, b],
             ..
         } => {
+            let w = w();
             let psi = panels_for(p2 - p1, w, limits.max_panels_1d) * POINTS_PER_PANEL;
             if a == b {
                 psi
@@ -535,7 +536,7 @@ pub fn typical_evaluations(
         } => {
             let p = panels_for(
                 2.0 * sample_radius,
-                w.to_radians() * distance,
+                w().to_radians() * distance,
                 limits.max_panels_2d,
             ) * POINTS_PER_PANEL;
             p * p
