@@ -1534,8 +1534,8 @@ components:
         (`plan.fast.recomputed_geometries`), wavelengths whose F admits no
         series within its bound are evaluated exactly
         (`plan.fast.exact_wavelengths`). The fast path covers collimated
-        light (any varnish; a dispersive one has its lanes per wavelength
-        and a looser bound, so more of its values are recomputed) and at
+        light (any varnish; under a dispersive one the geometries are
+        refracted per wavelength) and at
         least 4096 geometries (512 when every wavelength's fit of F is
         cached from an earlier request); other requests run exactly and say why in
         `plan.precision_note`. Either way a `fast` answer carries f32

@@ -24,7 +24,7 @@
 //! |-----------|-----|----|------------------------------------------------------------------------|
 //! | bare      | 72  | 13 | x = (a² + b²)/h_z² in the lanes: a = h∥/m∥ 3 (h∥ and 1/m∥ round once each), a² 7, a² + b² 8, h_z² 3, 1/h_z² 4, x 13. Value: exp 3, sec²θ_h 10, sec⁴ 21, D 27, G/(cos ψ cos θ) 19, prefactor and products 3, F's product 1: 50, with 22 to spare; the paper's 1/m(β)² adds 12 (within the spare) |
 //! | constant varnish | 80 | 13 | as bare, from the refracted pair; it and the transmittance product are computed in f64 and rounded once; the product adds 2 |
-//! | dispersive varnish | 192 | 24 | the lanes refract, and compute x, per wavelength: refraction 5 per cosine, h_z 6, h_z² 13, 1/h_z² 14, a = h∥/(n_v m∥) 3, a² 7, a² + b² 8 (x: 8 + 14 + 1 = 23); sec⁴ 59, D 65, G/(cos ψ cos θ) 53, the two transmittances T·cos 18 each, products 4: 159 |
+//! | dispersive varnish | 80 | 13 | as a constant varnish, wavelength by wavelength: each block's pairs are refracted in f64 at every wavelength's n_v |
 //!
 //! F adds its fit's bound ε_F (truncation, Clenshaw rounding and the
 //! sensitivity to cos χ's own error). A lane is *certified* when
@@ -240,6 +240,8 @@ pub struct Scratch {
     column: Vec<f32>,
     exact: Vec<f64>,
     upper_one: Vec<f32>,
+    /// A dispersive varnish's lanes at one wavelength.
+    refracted: FastPairs,
 }
 
 /// Wavelength `j` of a block exactly, from the f64 batch path's lobes, into
@@ -350,8 +352,8 @@ impl FastScene {
 
     /// [`Self::with_fits`] under a varnish whose index differs per
     /// wavelength (`n_v[j]` at wavelength j, `None` for bare metal): the
-    /// lanes are then evaluated per wavelength, as the exact path refracts
-    /// per wavelength.
+    /// pairs are then refracted, and the lanes evaluated, per wavelength,
+    /// as the exact path does.
     pub fn with_varnish(
         roughness: &Roughness,
         model: Model,
@@ -363,12 +365,17 @@ impl FastScene {
         assert_eq!(n_v.len(), indices.len(), "one varnish index per wavelength");
         let n_v: Vec<Option<f64>> = n_v.into_iter().map(|n| n.filter(|&n| n != 1.0)).collect();
         let constant = n_v.windows(2).all(|w| w[0] == w[1]);
+        // One set of constants, or one per wavelength under a dispersive
+        // varnish (whose lanes are refracted per wavelength).
         let params = if constant {
-            let n_v = n_v.first().copied().flatten();
-            vec![LaneParams::new(roughness, model, n_v, true)]
+            vec![LaneParams::new(
+                roughness,
+                model,
+                n_v.first().copied().flatten(),
+            )]
         } else {
             n_v.iter()
-                .map(|&n| LaneParams::new(roughness, model, n, false))
+                .map(|&n| LaneParams::new(roughness, model, n))
                 .collect()
         };
         let fit_bound = fits
@@ -492,6 +499,13 @@ impl FastScene {
 
     /// Appends the lanes of `pairs` to `lanes`.
     pub fn extend_lanes(&self, lanes: &mut FastPairs, pairs: &[Pair]) {
+        // Under a dispersive varnish: refracted for the first wavelength
+        // (the others are refracted in turn by `evaluate_dispersive`).
+        self.append_lanes(lanes, pairs, self.n_v[0]);
+    }
+
+    /// Appends the lanes of `pairs` refracted into `n_v` (`None`: bare).
+    fn append_lanes(&self, lanes: &mut FastPairs, pairs: &[Pair], n_v: Option<f64>) {
         let (c, s) = self.roughness.stroke_direction();
         let start = lanes.len();
         let end = start + pairs.len();
@@ -508,7 +522,7 @@ impl FastScene {
             &mut lanes.cos_light[start..],
             &mut lanes.cos_view[start..],
         ];
-        match self.prerefracted() {
+        match n_v {
             None => round_lanes_dispatch((c, s), pairs, columns),
             Some(n_v) => {
                 lanes.transmit.resize(end, 0.0);
@@ -519,20 +533,10 @@ impl FastScene {
         }
     }
 
-    /// The constant varnish index whose refraction the lanes' input carries
-    /// (computed in f64 by [`Self::extend_lanes`]); `None` for bare metal
-    /// and for a dispersive varnish, which the lanes refract themselves.
-    fn prerefracted(&self) -> Option<f64> {
-        if self.params.len() > 1 {
-            None
-        } else {
-            self.n_v.first().copied().flatten()
-        }
-    }
-
-    /// [`Self::evaluate_block`] under a dispersive varnish: the lanes, F and
-    /// the certification per wavelength, a geometry's `upper` the largest
-    /// of its wavelengths'.
+    /// [`Self::evaluate_block`] under a dispersive varnish: per wavelength,
+    /// the block's pairs refracted in f64 at its n_v (the first wavelength's
+    /// are `lanes`), the lanes, F and the certification; a geometry's
+    /// `upper` is the largest of its wavelengths'.
     fn evaluate_dispersive(
         &self,
         pairs: &[Pair],
@@ -546,6 +550,7 @@ impl FastScene {
             column,
             exact,
             upper_one,
+            refracted,
             ..
         } = scratch;
         column.resize(n, 0.0);
@@ -555,6 +560,14 @@ impl FastScene {
         for (j, (fit, params)) in self.fits.iter().zip(&self.params).enumerate() {
             match fit {
                 Some(fit) => {
+                    // `lanes` carry the first wavelength's refraction.
+                    let lanes = if j == 0 {
+                        lanes
+                    } else {
+                        refracted.clear();
+                        self.append_lanes(refracted, pairs, self.n_v[j]);
+                        refracted.slice(0..n)
+                    };
                     let lower =
                         fused_dispatch(params, self.fit_bound, fit, lanes, column, upper_one);
                     largest_lower = largest_lower.max(lower as f64);
@@ -646,20 +659,12 @@ pub fn for_each_needing_exact(upper: &[f32], largest_lower: f64, mut f: impl FnM
 #[derive(Debug, Clone, Copy)]
 struct LaneParams {
     physical: bool,
-    /// The lanes' input is the refracted pair (a constant varnish, see
+    /// The lanes' input is the pair refracted into the varnish (see
     /// [`FastScene::extend_lanes`]).
     prerefracted: bool,
-    /// 1/(n_v m∥), 1/(n_v m⊥) (n_v = 1 bare): the tangential scale of the
-    /// exponent.
+    /// 1/m∥, 1/m⊥: the tangential scale of the exponent.
     inv_m_par: f32,
     inv_m_perp: f32,
-    /// 1/n_v² (1 bare), for the tangential |h|².
-    inv_n_v2: f32,
-    /// n_v > 1, or 0 for bare metal.
-    n_v: f32,
-    n_v2_minus_1: f32,
-    inv_n_v: f32,
-    n_v2: f32,
     /// 1/(π m∥ m⊥) (physical) — the paper's D uses 1/m(β)² instead.
     d_norm: f32,
     /// 1/m(β)² at the normal (paper, H along N).
@@ -672,42 +677,26 @@ struct LaneParams {
 }
 
 impl LaneParams {
-    /// The constants for a varnish `n_v` (`None`: bare), which the lanes
-    /// refract themselves unless `prerefract` (then their input is the
-    /// refracted pair, its tangential part already over n_v).
-    fn new(r: &Roughness, model: Model, n_v: Option<f64>, prerefract: bool) -> Self {
+    /// The constants for a varnish `n_v` (`None`: bare), whose lanes read
+    /// the refracted pair (its tangential part already over n_v).
+    fn new(r: &Roughness, model: Model, n_v: Option<f64>) -> Self {
         let (cos_sigma, sin_sigma) = r.stroke_direction();
         let physical = model == Model::Physical;
-        let prerefracted = prerefract && n_v.is_some();
+        let prerefracted = n_v.is_some();
         // The counts of the module documentation's table.
-        let (c0, c1) = match (n_v.is_some(), prerefracted) {
-            (true, false) => (192.0, 24.0),
-            (true, true) => (80.0, 13.0),
-            (false, _) => (72.0, 13.0),
+        let (c0, c1) = if prerefracted {
+            (80.0, 13.0)
+        } else {
+            (72.0, 13.0)
         };
         let n_v2_prefactor = n_v.map_or(1.0, |n| n * n);
-        // Refracted input carries its 1/n_v already.
-        let nv = if prerefracted {
-            1.0
-        } else {
-            n_v.unwrap_or(1.0)
-        };
         let inv_m2_at_normal = cos_sigma * cos_sigma / (r.m_par * r.m_par)
             + sin_sigma * sin_sigma / (r.m_perp * r.m_perp);
         LaneParams {
             physical,
             prerefracted,
-            inv_m_par: (1.0 / (nv * r.m_par)) as f32,
-            inv_m_perp: (1.0 / (nv * r.m_perp)) as f32,
-            inv_n_v2: (1.0 / (nv * nv)) as f32,
-            n_v: if prerefracted {
-                0.0
-            } else {
-                n_v.unwrap_or(0.0) as f32
-            },
-            n_v2_minus_1: ((nv - 1.0) * (nv + 1.0)) as f32,
-            inv_n_v: (1.0 / nv) as f32,
-            n_v2: (nv * nv) as f32,
+            inv_m_par: (1.0 / r.m_par) as f32,
+            inv_m_perp: (1.0 / r.m_perp) as f32,
             d_norm: (1.0 / (PI * r.m_par * r.m_perp)) as f32,
             inv_m2_at_normal: inv_m2_at_normal as f32,
             prefactor: if physical {
@@ -796,34 +785,17 @@ fn select(condition: bool, yes: f32, no: f32) -> f32 {
     f32::from_bits((yes.to_bits() & mask) | (no.to_bits() & !mask))
 }
 
-/// T(c)/c of a dielectric entered from air (MODEL.md §"Numerics"), f32:
-/// with a = sqrt(n_v² − 1 + c²), ½(4a/(a + c)² + 4n_v²a/(n_v²c + a)²),
-/// finite at c = 0.
-#[inline(always)]
-fn transmittance_over_cos(p: &LaneParams, c: f32) -> f32 {
-    let a = c.mul_add(c, p.n_v2_minus_1).sqrt();
-    let s = a + c;
-    let q = p.n_v2.mul_add(c, a);
-    2.0 * a * (1.0 / (s * s) + p.n_v2 / (q * q))
-}
-
 /// One lane: the same equations as [`super::batch`]'s lobe (and so as
 /// [`super::brdf::lobe`]), in f32, with its bound β.
 #[inline(always)]
-fn lane<const VARNISHED: bool, const PHYSICAL: bool, const PRE: bool>(
+fn lane<const PHYSICAL: bool, const PRE: bool>(
     p: &LaneParams,
-    [h_par, h_perp, h_z, cos_l_air, cos_v_air, transmit]: [f32; 6],
+    [h_par, h_perp, h_z, cos_l, cos_v, transmit]: [f32; 6],
 ) -> (f32, f32, f32) {
-    // The tangential half vector in the stroke frame over n_v m∥, n_v m⊥.
+    // The tangential half vector in the stroke frame over m∥, m⊥ (under a
+    // varnish, of the refracted pair: its tangential part carries 1/n_v).
     let (a, b) = (h_par * p.inv_m_par, h_perp * p.inv_m_perp);
-    let t2 = h_par.mul_add(h_par, h_perp * h_perp) * p.inv_n_v2;
-    let (cos_l, cos_v, h_z) = if VARNISHED {
-        let refract = |c: f32| min(c.mul_add(c, p.n_v2_minus_1).sqrt() * p.inv_n_v, 1.0);
-        let (l, v) = (refract(cos_l_air), refract(cos_v_air));
-        (l, v, l + v)
-    } else {
-        (cos_l_air, cos_v_air, h_z)
-    };
+    let t2 = h_par.mul_add(h_par, h_perp * h_perp);
     let valid = h_z > 0.0;
     let h_z2 = h_z * h_z;
     let inv_h_z2 = 1.0 / select(valid, h_z2, 1.0);
@@ -834,7 +806,7 @@ fn lane<const VARNISHED: bool, const PHYSICAL: bool, const PRE: bool>(
     let d_factor = if PHYSICAL {
         p.d_norm
     } else {
-        // 1/m(β)² = (h∥²/m∥² + h⊥²/m⊥²)/|h_t|² (the n_v² cancel).
+        // 1/m(β)² = (h∥²/m∥² + h⊥²/m⊥²)/|h_t|².
         let tilted = t2 > 0.0;
         select(
             tilted,
@@ -861,22 +833,10 @@ fn lane<const VARNISHED: bool, const PHYSICAL: bool, const PRE: bool>(
             let g = min(min(norm2, four_h_z * cos_v), four_h_z * cos_l) / select(valid, norm2, 1.0);
             transmit * g
         }
-    } else if PHYSICAL || !VARNISHED {
+    } else {
         let d1 = max(cos_l * cos_v, 1e-18);
         let d2 = norm2 * max(cos_l, cos_v);
-        let g_ratio = min(d2, four_h_z * d1) / (d1 * d2);
-        if VARNISHED {
-            transmittance_over_cos(p, cos_l_air)
-                * cos_l_air
-                * (transmittance_over_cos(p, cos_v_air) * cos_v_air)
-                * g_ratio
-        } else {
-            g_ratio
-        }
-    } else {
-        // Paper, varnished: (T_s/cos ψ)(T_i/cos θ) G with the air cosines.
-        let g = min(min(norm2, four_h_z * cos_v), four_h_z * cos_l) / select(valid, norm2, 1.0);
-        transmittance_over_cos(p, cos_l_air) * transmittance_over_cos(p, cos_v_air) * g
+        min(d2, four_h_z * d1) / (d1 * d2)
     };
     // What the counted bound does not cover gets β = ∞: a half vector
     // within 1e-6 of the horizon, or an exponent past exp_neg's clamp.
@@ -904,27 +864,25 @@ fn lobes_dispatch<'a>(
     out: &mut LaneLobes,
     upper: &mut [f32],
 ) {
-    match (p.n_v > 1.0, p.physical, p.prerefracted) {
-        (true, true, _) => lobes_loop::<true, true, false>(p, fit_bound, lanes, out, upper),
-        (true, false, _) => lobes_loop::<true, false, false>(p, fit_bound, lanes, out, upper),
-        (false, true, true) => lobes_loop::<false, true, true>(p, fit_bound, lanes, out, upper),
-        (false, false, true) => lobes_loop::<false, false, true>(p, fit_bound, lanes, out, upper),
-        (false, true, false) => lobes_loop::<false, true, false>(p, fit_bound, lanes, out, upper),
-        (false, false, false) => lobes_loop::<false, false, false>(p, fit_bound, lanes, out, upper),
+    match (p.physical, p.prerefracted) {
+        (true, true) => lobes_loop::<true, true>(p, fit_bound, lanes, out, upper),
+        (false, true) => lobes_loop::<false, true>(p, fit_bound, lanes, out, upper),
+        (true, false) => lobes_loop::<true, false>(p, fit_bound, lanes, out, upper),
+        (false, false) => lobes_loop::<false, false>(p, fit_bound, lanes, out, upper),
     }
 }
 
 /// A block's lane inputs, each column cut to the block's length (so that
 /// indexing them needs no bounds checks in the lane loops); the transmittance
 /// product only where the scene has it.
-struct Columns<'a, const VARNISHED: bool, const PRE: bool> {
+struct Columns<'a, const PRE: bool> {
     h: [&'a [f32]; 3],
     cos_light: &'a [f32],
     cos_view: &'a [f32],
     transmit: &'a [f32],
 }
 
-impl<'a, const VARNISHED: bool, const PRE: bool> Columns<'a, VARNISHED, PRE> {
+impl<'a, const PRE: bool> Columns<'a, PRE> {
     #[inline(always)]
     fn new(lanes: FastPairsSlice<'a>) -> Self {
         let n = lanes.len();
@@ -957,7 +915,7 @@ impl<'a, const VARNISHED: bool, const PRE: bool> Columns<'a, VARNISHED, PRE> {
 /// values — scale·(1 + bound) since F ≤ 1; clamped exponents and underflow
 /// only overestimate — or is ∞ when nothing is known.
 #[inline(always)]
-fn lobes_loop<const VARNISHED: bool, const PHYSICAL: bool, const PRE: bool>(
+fn lobes_loop<const PHYSICAL: bool, const PRE: bool>(
     p: &LaneParams,
     fit_bound: f64,
     lanes: FastPairsSlice<'_>,
@@ -966,7 +924,7 @@ fn lobes_loop<const VARNISHED: bool, const PHYSICAL: bool, const PRE: bool>(
 ) {
     let limits = Limits::new(fit_bound);
     let n = lanes.len();
-    let columns = Columns::<VARNISHED, PRE>::new(lanes);
+    let columns = Columns::<PRE>::new(lanes);
     let (scale, cos_chi, weight) = (
         &mut out.scale[..n],
         &mut out.cos_chi[..n],
@@ -974,7 +932,7 @@ fn lobes_loop<const VARNISHED: bool, const PHYSICAL: bool, const PRE: bool>(
     );
     let upper = &mut upper[..n];
     for i in 0..n {
-        let (s, c, beta) = lane::<VARNISHED, PHYSICAL, PRE>(p, columns.at(i));
+        let (s, c, beta) = lane::<PHYSICAL, PRE>(p, columns.at(i));
         let (w, u) = limits.certify(s, beta);
         scale[i] = s;
         cos_chi[i] = c;
@@ -1036,13 +994,11 @@ fn fused_dispatch<'a>(
     upper: &mut [f32],
 ) -> f32 {
     let args = (p, fit_bound, fit, lanes, out, upper);
-    match (p.n_v > 1.0, p.physical, p.prerefracted) {
-        (true, true, _) => fused_degree::<true, true, false>(args),
-        (true, false, _) => fused_degree::<true, false, false>(args),
-        (false, true, true) => fused_degree::<false, true, true>(args),
-        (false, false, true) => fused_degree::<false, false, true>(args),
-        (false, true, false) => fused_degree::<false, true, false>(args),
-        (false, false, false) => fused_degree::<false, false, false>(args),
+    match (p.physical, p.prerefracted) {
+        (true, true) => fused_degree::<true, true>(args),
+        (false, true) => fused_degree::<false, true>(args),
+        (true, false) => fused_degree::<true, false>(args),
+        (false, false) => fused_degree::<false, false>(args),
     }
 }
 
@@ -1057,22 +1013,22 @@ type FusedArgs<'a, 'b> = (
 );
 
 #[inline(always)]
-fn fused_degree<const VARNISHED: bool, const PHYSICAL: bool, const PRE: bool>(
+fn fused_degree<const PHYSICAL: bool, const PRE: bool>(
     (p, fit_bound, fit, lanes, out, upper): FusedArgs<'_, '_>,
 ) -> f32 {
     let a = fit.coefficients();
     let limits = Limits::new(fit_bound);
     match fit.degree() {
-        8 => fused_loop::<VARNISHED, PHYSICAL, PRE, 8>(p, limits, a, lanes, out, upper),
-        12 => fused_loop::<VARNISHED, PHYSICAL, PRE, 12>(p, limits, a, lanes, out, upper),
-        16 => fused_loop::<VARNISHED, PHYSICAL, PRE, 16>(p, limits, a, lanes, out, upper),
-        24 => fused_loop::<VARNISHED, PHYSICAL, PRE, 24>(p, limits, a, lanes, out, upper),
-        _ => fused_loop::<VARNISHED, PHYSICAL, PRE, 32>(p, limits, a, lanes, out, upper),
+        8 => fused_loop::<PHYSICAL, PRE, 8>(p, limits, a, lanes, out, upper),
+        12 => fused_loop::<PHYSICAL, PRE, 12>(p, limits, a, lanes, out, upper),
+        16 => fused_loop::<PHYSICAL, PRE, 16>(p, limits, a, lanes, out, upper),
+        24 => fused_loop::<PHYSICAL, PRE, 24>(p, limits, a, lanes, out, upper),
+        _ => fused_loop::<PHYSICAL, PRE, 32>(p, limits, a, lanes, out, upper),
     }
 }
 
 #[inline(always)]
-fn fused_loop<const VARNISHED: bool, const PHYSICAL: bool, const PRE: bool, const D: usize>(
+fn fused_loop<const PHYSICAL: bool, const PRE: bool, const D: usize>(
     p: &LaneParams,
     limits: Limits,
     a: &[f32; MAX_DEGREE + 1],
@@ -1081,11 +1037,11 @@ fn fused_loop<const VARNISHED: bool, const PHYSICAL: bool, const PRE: bool, cons
     upper: &mut [f32],
 ) -> f32 {
     let n = lanes.len();
-    let columns = Columns::<VARNISHED, PRE>::new(lanes);
+    let columns = Columns::<PRE>::new(lanes);
     let (out, upper) = (&mut out[..n], &mut upper[..n]);
     let mut largest_bits = 0u32;
     for i in 0..n {
-        let (s, c, beta) = lane::<VARNISHED, PHYSICAL, PRE>(p, columns.at(i));
+        let (s, c, beta) = lane::<PHYSICAL, PRE>(p, columns.at(i));
         let (w, u) = limits.certify(s, beta);
         let v = s * clenshaw::<D>(a, c);
         out[i] = v;
