@@ -2,9 +2,6 @@
 //! `glint eval brdf < request.json` answers one request on standard output.
 
 use clap::Parser;
-
-#[global_allocator]
-static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 use tracing_subscriber::EnvFilter;
 
 fn main() {
