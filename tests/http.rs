@@ -864,3 +864,42 @@ async fn the_plan_says_which_evaluation_path_ran() {
         assert!((x - y).abs() <= 1e-11 * y.abs() + 1e-300, "{x} vs {y}");
     }
 }
+
+/// R_s per geometry and wavelength, for a list whose incidences repeat and
+/// change (rows are reused while the incidence repeats), under a dispersive
+/// varnish; and none in `.npy`, which does not carry it.
+#[tokio::test]
+async fn varnish_specular_follows_each_geometrys_incidence() {
+    let s = start().await;
+    let cauchy = Varnish {
+        index: VarnishIndex::Cauchy {
+            a: 1.5,
+            b_um2: 0.004,
+        },
+    };
+    let incidences = [10.0, 10.0, 35.0, 35.0, 10.0, 80.0];
+    let body = json!({
+        "material": {"metal": "au"}, "roughness": {"m": 0.2},
+        "varnish": {"index": {"cauchy": {"a": 1.5, "b_um2": 0.004}}},
+        "geometry": incidences.iter().map(|&i| json!({"incidence_deg": i, "observation_deg": 20})).collect::<Vec<_>>(),
+        "wavelengths_nm": [450, 650]
+    });
+    let (status, answer) = s.post("/v1/brdf", &body).await;
+    assert_eq!(status, 200, "{answer}");
+    for (r, &psi) in answer["results"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(&incidences)
+    {
+        let cos_psi = glint::model::geometry::sin_cos_polar_deg(psi).1;
+        for (j, l) in [450.0, 650.0].into_iter().enumerate() {
+            let got = r["varnish_specular"][j].as_f64().unwrap();
+            assert_eq!(
+                got,
+                cauchy.specular_reflectance(cos_psi, l),
+                "ψ = {psi}, λ = {l}"
+            );
+        }
+    }
+}

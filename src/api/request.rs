@@ -706,10 +706,13 @@ pub struct BrdfRequest {
 }
 
 /// Parses and validates a /v1/brdf body, refusing oversized work up front.
+/// Parses a /v1/brdf body into its job; `varnish_specular` asks for R_s as
+/// well (the JSON answer carries it, `.npy` does not).
 pub fn parse_brdf(
     body: &Map<String, Value>,
     db: &Database,
     limits: &Limits,
+    varnish_specular: bool,
 ) -> Result<BrdfRequest, ApiError> {
     let obj = Obj::root(body);
     let mut keys: Vec<&str> = SCENE_KEYS.to_vec();
@@ -730,7 +733,7 @@ pub fn parse_brdf(
         )?,
         limits.max_wavelengths,
     )?;
-    build_job(&scene, geometries, &wavelengths, limits, true)
+    build_job(&scene, geometries, &wavelengths, limits, varnish_specular)
 }
 
 /// Geometries × wavelengths × typical quadrature points per geometry: the
@@ -827,14 +830,23 @@ pub fn build_job_with(
         None => Arc::new(scene.spectral_terms(wavelengths)?),
     };
     let varnish_specular = scene.surface.varnish.filter(|_| varnish_specular).map(|v| {
-        let mut rs = Vec::with_capacity(samples);
+        // R_s depends on the incidence only: a scan's geometries repeat it
+        // (incidence outermost), so a row is copied until it changes.
+        let nl = wavelengths.len();
+        let mut rs: Vec<f64> = Vec::with_capacity(samples);
+        let mut previous: Option<f64> = None;
         for g in &geometries {
+            if previous == Some(g.incidence_deg) {
+                rs.extend_from_within(rs.len() - nl..);
+                continue;
+            }
             let cos_psi = crate::model::geometry::sin_cos_polar_deg(g.incidence_deg).1;
             rs.extend(
                 wavelengths
                     .iter()
                     .map(|&l| v.specular_reflectance(cos_psi, l)),
             );
+            previous = Some(g.incidence_deg);
         }
         rs
     });

@@ -201,7 +201,7 @@ pub fn brdf_answer(
     cancel: &AtomicBool,
 ) -> Result<BrdfDocument, ApiError> {
     let map = parse_body(body)?;
-    let request = parse_brdf(&map, db, limits)?;
+    let request = parse_brdf(&map, db, limits, !npy)?;
     let job = request.job;
     let output = job
         .run(cancel)

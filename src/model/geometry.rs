@@ -158,6 +158,7 @@ impl Pair {
     /// both directions refracted, φ unchanged. Because both tangential parts
     /// scale by 1/n_v, so does the tangential part of h, which keeps the
     /// cancellation-free h_x of [`Pair::in_plane_deg`].
+    #[inline]
     pub fn refracted(&self, n_v: f64) -> Self {
         let cos_light = refract_cos(self.cos_light, n_v);
         let cos_view = refract_cos(self.cos_view, n_v);
@@ -318,6 +319,7 @@ fn in_plane_pairs_dispatch(psi_deg: &[f64], theta_deg: &[f64], phi_deg: &[f64], 
 }
 
 /// cos χ_v of a direction of cosine `cos` refracted into index `n_v` ≥ 1.
+#[inline]
 fn refract_cos(cos: f64, n_v: f64) -> f64 {
     (((n_v - 1.0) * (n_v + 1.0) + cos * cos).sqrt() / n_v).min(1.0)
 }
