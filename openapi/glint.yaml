@@ -1844,7 +1844,7 @@ components:
         evaluation:
           type: string
           enum: [batch, per_geometry]
-          description: How the geometries were evaluated. `batch` — blocks of 512 geometries vectorised together (collimated light with no dispersive varnish at 4 or fewer wavelengths, or any collimated request with `precision` `fast`); `per_geometry` — each geometry's spectrum (or integral) on its own, vectorised over wavelengths.
+          description: How the geometries were evaluated. `batch` — blocks of 512 geometries vectorised together (collimated light at 4 or fewer wavelengths, or at any number under a dispersive varnish, whose lobes differ per wavelength; or any collimated request with `precision` `fast`); `per_geometry` — each geometry's spectrum (or integral) on its own, vectorised over wavelengths.
         precision:
           type: string
           enum: [exact, fast]

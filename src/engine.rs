@@ -107,7 +107,8 @@ pub struct Plan {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub skip_rule: Option<&'static str>,
     /// How the geometries were evaluated: `batch` (blocks of geometries
-    /// vectorised together, for collimated light at few wavelengths) or
+    /// vectorised together, for collimated light at few wavelengths or under
+    /// a dispersive varnish) or
     /// `per_geometry` (each geometry's spectrum vectorised over wavelengths).
     pub evaluation: &'static str,
     /// `exact` or `fast`: what was used (see `precision_note` when they
@@ -272,10 +273,12 @@ impl BrdfJob {
         }
     }
 
-    /// Collimated light at a few wavelengths with a constant (or no) varnish:
+    /// Collimated light at a few wavelengths with a constant (or no) varnish,
+    /// or at any number under a dispersive one (whose lobes differ per
+    /// wavelength, so there is nothing to share across wavelengths):
     /// geometries in blocks through the vectorised batch path
-    /// ([`crate::model::batch`]), one wavelength at a time, since there are
-    /// too few wavelengths to vectorise over. `None` when it does not apply.
+    /// ([`crate::model::batch`]), one wavelength at a time. `None` when it
+    /// does not apply.
     fn run_batched(
         &self,
         cancel: &AtomicBool,
@@ -283,19 +286,33 @@ impl BrdfJob {
         plan: &mut Plan,
     ) -> Option<Result<(), Cancelled>> {
         let nl = self.terms.len();
-        if !matches!(self.light, Light::Collimated) || nl > BATCH_MAX_WAVELENGTHS {
+        // A dispersive varnish needs its lobes per wavelength anyway: they
+        // are vectorised over the block's geometries at every wavelength.
+        let dispersive = self.terms.varnish_kind() == "dispersive";
+        if !matches!(self.light, Light::Collimated) || (nl > BATCH_MAX_WAVELENGTHS && !dispersive) {
             return None;
         }
-        let (n_v, indices) = self.terms.batch_parts()?;
+        let (n_v, indices) = self.terms.per_wavelength();
         let block = |(block, geometries): (&mut [f64], &[Geometry])| {
             if cancel.load(Ordering::Relaxed) {
                 return;
             }
             let mut pairs = Vec::new();
             block_pairs(geometries, &mut pairs);
-            let lobes = batch::lobes(&pairs, &self.surface.roughness, self.surface.model, n_v);
+            let lobes_at = |j: usize| {
+                batch::lobes(&pairs, &self.surface.roughness, self.surface.model, n_v[j])
+            };
+            let shared = (!dispersive).then(|| lobes_at(0));
             let mut column = vec![0.0; pairs.len()];
             for (j, index) in indices.iter().enumerate() {
+                let own;
+                let lobes = match &shared {
+                    Some(lobes) => lobes,
+                    None => {
+                        own = lobes_at(j);
+                        &own
+                    }
+                };
                 column.iter_mut().for_each(|v| *v = 0.0);
                 accumulate_fresnel_batch(&lobes.cos_chi, *index, &lobes.scale, &mut column);
                 for (i, v) in column.iter().enumerate() {
@@ -562,6 +579,44 @@ mod tests {
                 })
                 .collect(),
             precision,
+        }
+    }
+
+    /// Under a dispersive varnish the batch path (lobes vectorised over the
+    /// geometries, per wavelength) gives the per-geometry path's values.
+    #[test]
+    fn dispersive_batch_equals_the_per_geometry_path() {
+        use crate::model::{IndexSamples, Varnish, VarnishIndex};
+        let mut job = job(700, Precision::Exact);
+        job.surface.varnish = Some(Varnish {
+            index: VarnishIndex::Cauchy {
+                a: 1.5,
+                b_um2: 0.01,
+            },
+        });
+        let samples = IndexSamples {
+            wavelengths_nm: vec![400.0, 500.0, 600.0, 700.0, 800.0, 900.0],
+            n: vec![0.4, 0.5, 0.6, 0.7, 0.8, 0.9],
+            kappa: vec![4.0, 4.5, 5.0, 5.5, 6.0, 6.5],
+        };
+        job.terms = Arc::new(SpectralTerms::new(&samples, job.surface.varnish.as_ref()));
+        let out = job.run(&AtomicBool::new(false)).unwrap();
+        assert_eq!(out.plan.evaluation, "batch");
+        assert_eq!(out.plan.varnish, "dispersive");
+        let nl = samples.wavelengths_nm.len();
+        for (g, got) in job.geometries.iter().zip(out.values.chunks(nl)) {
+            let pair = Pair::in_plane_deg(g.incidence_deg, g.observation_deg, g.azimuth_deg);
+            let mut want = vec![0.0; nl];
+            job.terms.accumulate(
+                &pair,
+                &job.surface.roughness,
+                job.surface.model,
+                1.0,
+                &mut want,
+            );
+            for (&a, &b) in got.iter().zip(&want) {
+                assert!((a - b).abs() <= 1e-12 * b.abs(), "{g:?}: {a:e} vs {b:e}");
+            }
         }
     }
 
