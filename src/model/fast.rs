@@ -127,6 +127,38 @@ impl FastPairs {
         self.cos_light.is_empty()
     }
 
+    /// Lengthens every column by `extra` (the transmittance column only if
+    /// `transmit`) and returns the new tails: h∥, h⊥, h_z, cos ψ, cos θ and
+    /// the transmittance product (empty without `transmit`).
+    fn grow(&mut self, extra: usize, transmit: bool) -> ([&mut [f32]; 5], &mut [f32]) {
+        let start = self.len();
+        let end = start + extra;
+        for v in self.h.iter_mut() {
+            v.resize(end, 0.0);
+        }
+        self.cos_light.resize(end, 0.0);
+        self.cos_view.resize(end, 0.0);
+        if transmit {
+            self.transmit.resize(end, 0.0);
+        }
+        let [h_par, h_perp, h_z] = &mut self.h;
+        let transmit = if transmit {
+            &mut self.transmit[start..]
+        } else {
+            &mut []
+        };
+        (
+            [
+                &mut h_par[start..],
+                &mut h_perp[start..],
+                &mut h_z[start..],
+                &mut self.cos_light[start..],
+                &mut self.cos_view[start..],
+            ],
+            transmit,
+        )
+    }
+
     /// Pairs `range`, borrowed.
     pub fn slice(&self, range: std::ops::Range<usize>) -> FastPairsSlice<'_> {
         FastPairsSlice {
@@ -208,6 +240,96 @@ fn refract_lanes_dispatch(
     }
 }
 
+/// A block's air pairs in the stroke frame, f64 structure-of-arrays: what a
+/// dispersive varnish refracts at every wavelength, transposed from the
+/// pairs once per block instead of once per wavelength.
+#[derive(Debug, Clone, Default)]
+struct AirColumns {
+    h_par: Vec<f64>,
+    h_perp: Vec<f64>,
+    cos_light: Vec<f64>,
+    cos_view: Vec<f64>,
+}
+
+impl AirColumns {
+    fn fill(&mut self, (c, s): (f64, f64), pairs: &[Pair]) {
+        let n = pairs.len();
+        for v in [
+            &mut self.h_par,
+            &mut self.h_perp,
+            &mut self.cos_light,
+            &mut self.cos_view,
+        ] {
+            v.clear();
+            v.resize(n, 0.0);
+        }
+        air_columns_dispatch((c, s), pairs, self);
+    }
+}
+
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512dq+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "aarch64+neon"
+))]
+fn air_columns_dispatch((c, s): (f64, f64), pairs: &[Pair], air: &mut AirColumns) {
+    let n = pairs.len();
+    let (h_par, h_perp) = (&mut air.h_par[..n], &mut air.h_perp[..n]);
+    let (cos_l, cos_v) = (&mut air.cos_light[..n], &mut air.cos_view[..n]);
+    for i in 0..n {
+        let [x, y, _] = pairs[i].h;
+        h_par[i] = x * c + y * s;
+        h_perp[i] = y * c - x * s;
+        cos_l[i] = pairs[i].cos_light;
+        cos_v[i] = pairs[i].cos_view;
+    }
+}
+
+/// [`refract_lanes_dispatch`] from a block's [`AirColumns`]: the same
+/// refraction (Snell's law scales the tangential part by 1/n_v; cos χ_v =
+/// a/n_v with a = sqrt(n_v² − 1 + cos²)) and transmittances
+/// ([`dielectric_transmittance_over_cos`], sharing a), in f64, rounded once.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512dq+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "aarch64+neon"
+))]
+fn refract_columns_dispatch(
+    (n_v, physical): (f64, bool),
+    air: &AirColumns,
+    out: [&mut [f32]; 5],
+    transmit: &mut [f32],
+) {
+    let n = air.cos_light.len();
+    let [h_par, h_perp, h_z, cos_l, cos_v] = out;
+    let (h_par, h_perp, h_z) = (&mut h_par[..n], &mut h_perp[..n], &mut h_z[..n]);
+    let (cos_l, cos_v, transmit) = (&mut cos_l[..n], &mut cos_v[..n], &mut transmit[..n]);
+    let (hp, hq) = (&air.h_par[..n], &air.h_perp[..n]);
+    let (cl, cv) = (&air.cos_light[..n], &air.cos_view[..n]);
+    let inv_n_v = 1.0 / n_v;
+    let (k, n_v2) = ((n_v - 1.0) * (n_v + 1.0), n_v * n_v);
+    // T(c)/c from a = sqrt(n_v² − 1 + c²), as dielectric_transmittance_over_cos.
+    let t_over_cos = |c: f64, a: f64| {
+        2.0 * a * (1.0 / ((a + c) * (a + c)) + n_v2 / ((n_v2 * c + a) * (n_v2 * c + a)))
+    };
+    for i in 0..n {
+        let (l, v) = (cl[i], cv[i]);
+        let (a_l, a_v) = ((k + l * l).sqrt(), (k + v * v).sqrt());
+        let (rl, rv) = ((a_l * inv_n_v).min(1.0), (a_v * inv_n_v).min(1.0));
+        h_par[i] = (hp[i] * inv_n_v) as f32;
+        h_perp[i] = (hq[i] * inv_n_v) as f32;
+        h_z[i] = (rl + rv) as f32;
+        cos_l[i] = rl as f32;
+        cos_v[i] = rv as f32;
+        let (t_l, t_v) = (t_over_cos(l, a_l), t_over_cos(v, a_v));
+        transmit[i] = if physical {
+            t_l * l * t_v * v
+        } else {
+            t_l * t_v
+        } as f32;
+    }
+}
+
 /// A borrowed run of [`FastPairs`] (a block).
 #[derive(Debug, Clone, Copy)]
 pub struct FastPairsSlice<'a> {
@@ -242,6 +364,8 @@ pub struct Scratch {
     upper_one: Vec<f32>,
     /// A dispersive varnish's lanes at one wavelength.
     refracted: FastPairs,
+    /// A dispersive varnish's block in the stroke frame, f64.
+    air: AirColumns,
 }
 
 /// Wavelength `j` of a block exactly, from the f64 batch path's lobes, into
@@ -507,27 +631,11 @@ impl FastScene {
     /// Appends the lanes of `pairs` refracted into `n_v` (`None`: bare).
     fn append_lanes(&self, lanes: &mut FastPairs, pairs: &[Pair], n_v: Option<f64>) {
         let (c, s) = self.roughness.stroke_direction();
-        let start = lanes.len();
-        let end = start + pairs.len();
-        for v in lanes.h.iter_mut() {
-            v.resize(end, 0.0);
-        }
-        lanes.cos_light.resize(end, 0.0);
-        lanes.cos_view.resize(end, 0.0);
-        let [h_par, h_perp, h_z] = &mut lanes.h;
-        let columns = [
-            &mut h_par[start..],
-            &mut h_perp[start..],
-            &mut h_z[start..],
-            &mut lanes.cos_light[start..],
-            &mut lanes.cos_view[start..],
-        ];
+        let (columns, transmit) = lanes.grow(pairs.len(), n_v.is_some());
         match n_v {
             None => round_lanes_dispatch((c, s), pairs, columns),
             Some(n_v) => {
-                lanes.transmit.resize(end, 0.0);
                 let physical = self.model == Model::Physical;
-                let transmit = &mut lanes.transmit[start..];
                 refract_lanes_dispatch((c, s), (n_v, physical), pairs, columns, transmit);
             }
         }
@@ -551,11 +659,16 @@ impl FastScene {
             exact,
             upper_one,
             refracted,
+            air,
             ..
         } = scratch;
         column.resize(n, 0.0);
         upper_one.resize(n, 0.0);
         upper.fill(0.0);
+        if nl > 1 {
+            air.fill(self.roughness.stroke_direction(), pairs);
+        }
+        let physical = self.model == Model::Physical;
         let mut largest_lower = 0.0f64;
         for (j, (fit, params)) in self.fits.iter().zip(&self.params).enumerate() {
             match fit {
@@ -565,7 +678,13 @@ impl FastScene {
                         lanes
                     } else {
                         refracted.clear();
-                        self.append_lanes(refracted, pairs, self.n_v[j]);
+                        match self.n_v[j] {
+                            Some(n_v) => {
+                                let (columns, transmit) = refracted.grow(n, true);
+                                refract_columns_dispatch((n_v, physical), air, columns, transmit);
+                            }
+                            None => self.append_lanes(refracted, pairs, None),
+                        }
                         refracted.slice(0..n)
                     };
                     let lower =
