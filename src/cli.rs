@@ -27,7 +27,7 @@ pub enum Command {
         /// Address to listen on.
         #[arg(long, env = "GLINT_BIND", default_value = "127.0.0.1:8080")]
         bind: SocketAddr,
-        /// Directory with index.csv and <id>.csv tables that add to or
+        /// Directory with `index.csv` and `<id>.csv` tables that add to or
         /// override the compiled-in metals.
         #[arg(long)]
         data: Option<PathBuf>,

@@ -13,7 +13,7 @@
 //! * [`spectral`] — the compiled-in metal database and wavelength grids;
 //! * [`engine`] — a request's plan and its evaluation over geometries × wavelengths;
 //! * [`api`] — the HTTP shell (axum): request parsing, validation, errors, routes;
-//! * [`cli`] — `glint serve`, `glint eval` and `glint bench` ([`bench`]).
+//! * [`cli`] — `glint serve`, `glint eval` and `glint bench` ([`mod@bench`]).
 
 //! # Example
 //!

@@ -44,9 +44,7 @@ use std::f64::consts::PI;
 
 use super::brdf::{lobe, Model};
 use super::distribution::Roughness;
-use super::fresnel::{
-    accumulate_fresnel_batch, dielectric_transmittance_over_cos, fresnel, FresnelIndex,
-};
+use super::fresnel::{accumulate_fresnel_batch, fresnel, FresnelIndex};
 use super::fresnel_fit::{clenshaw, FresnelFit, F32_UNIT, MAX_DEGREE};
 use super::geometry::Pair;
 use super::{batch, fresnel_fit};
@@ -106,6 +104,8 @@ pub struct FastPairs {
     /// factors (T_s T_i for the physical model, T_s T_i/(cos ψ cos θ) for
     /// the paper's), computed in f64.
     transmit: Vec<f32>,
+    /// Scratch of a varnish's refraction.
+    air: AirColumns,
 }
 
 impl FastPairs {
@@ -201,49 +201,10 @@ fn round_lanes_dispatch((c, s): (f64, f64), pairs: &[Pair], out: [&mut [f32]; 5]
     }
 }
 
-/// [`round_lanes_dispatch`] for a constant varnish `n_v`: the pair
-/// refracted into the varnish and the transmittance factors, in f64, then
-/// rounded once each.
-#[multiversion::multiversion(targets(
-    "x86_64+avx512f+avx512dq+avx512vl+avx2+fma",
-    "x86_64+avx2+fma",
-    "aarch64+neon"
-))]
-fn refract_lanes_dispatch(
-    (c, s): (f64, f64),
-    (n_v, physical): (f64, bool),
-    pairs: &[Pair],
-    out: [&mut [f32]; 5],
-    transmit: &mut [f32],
-) {
-    let n = pairs.len();
-    let [h_par, h_perp, h_z, cos_l, cos_v] = out;
-    let (h_par, h_perp, h_z) = (&mut h_par[..n], &mut h_perp[..n], &mut h_z[..n]);
-    let (cos_l, cos_v, transmit) = (&mut cos_l[..n], &mut cos_v[..n], &mut transmit[..n]);
-    for i in 0..n {
-        let air = &pairs[i];
-        let p = air.refracted(n_v);
-        let [x, y, z] = p.h;
-        let (hp, hq) = (x * c + y * s, y * c - x * s);
-        h_par[i] = hp as f32;
-        h_perp[i] = hq as f32;
-        h_z[i] = z as f32;
-        cos_l[i] = p.cos_light as f32;
-        cos_v[i] = p.cos_view as f32;
-        let t_l = dielectric_transmittance_over_cos(air.cos_light, n_v);
-        let t_v = dielectric_transmittance_over_cos(air.cos_view, n_v);
-        transmit[i] = if physical {
-            t_l * air.cos_light * t_v * air.cos_view
-        } else {
-            t_l * t_v
-        } as f32;
-    }
-}
-
 /// A block's air pairs in the stroke frame, f64 structure-of-arrays: what a
-/// dispersive varnish refracts at every wavelength, transposed from the
-/// pairs once per block instead of once per wavelength.
-#[derive(Debug, Clone, Default)]
+/// varnish refracts, transposed from the pairs once per block (a dispersive
+/// one refracts them at every wavelength).
+#[derive(Debug, Clone, Default, PartialEq)]
 struct AirColumns {
     h_par: Vec<f64>,
     h_perp: Vec<f64>,
@@ -285,10 +246,12 @@ fn air_columns_dispatch((c, s): (f64, f64), pairs: &[Pair], air: &mut AirColumns
     }
 }
 
-/// [`refract_lanes_dispatch`] from a block's [`AirColumns`]: the same
-/// refraction (Snell's law scales the tangential part by 1/n_v; cos χ_v =
-/// a/n_v with a = sqrt(n_v² − 1 + cos²)) and transmittances
-/// ([`dielectric_transmittance_over_cos`], sharing a), in f64, rounded once.
+/// The lanes of a block refracted into a varnish `n_v`, from its
+/// [`AirColumns`]: Snell's law scales the tangential part by 1/n_v and
+/// cos χ_v = a/n_v with a = sqrt(n_v² − 1 + cos²) (as [`Pair::refracted`]),
+/// and the transmittance factors share a
+/// ([`super::fresnel::dielectric_transmittance_over_cos`]); in f64, each
+/// rounded once.
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512dq+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
@@ -631,12 +594,18 @@ impl FastScene {
     /// Appends the lanes of `pairs` refracted into `n_v` (`None`: bare).
     fn append_lanes(&self, lanes: &mut FastPairs, pairs: &[Pair], n_v: Option<f64>) {
         let (c, s) = self.roughness.stroke_direction();
-        let (columns, transmit) = lanes.grow(pairs.len(), n_v.is_some());
         match n_v {
-            None => round_lanes_dispatch((c, s), pairs, columns),
+            None => {
+                let (columns, _) = lanes.grow(pairs.len(), false);
+                round_lanes_dispatch((c, s), pairs, columns);
+            }
             Some(n_v) => {
                 let physical = self.model == Model::Physical;
-                refract_lanes_dispatch((c, s), (n_v, physical), pairs, columns, transmit);
+                let mut air = std::mem::take(&mut lanes.air);
+                air.fill((c, s), pairs);
+                let (columns, transmit) = lanes.grow(pairs.len(), true);
+                refract_columns_dispatch((n_v, physical), &air, columns, transmit);
+                lanes.air = air;
             }
         }
     }
