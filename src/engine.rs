@@ -288,7 +288,7 @@ impl BrdfJob {
         let nl = self.terms.len();
         // A dispersive varnish needs its lobes per wavelength anyway: they
         // are vectorised over the block's geometries at every wavelength.
-        let dispersive = self.terms.varnish_kind() == "dispersive";
+        let dispersive = self.terms.is_dispersive();
         if !matches!(self.light, Light::Collimated) || (nl > BATCH_MAX_WAVELENGTHS && !dispersive) {
             return None;
         }

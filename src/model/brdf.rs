@@ -208,6 +208,12 @@ impl SpectralTerms {
         }
     }
 
+    /// Whether the varnish index differs per wavelength (refraction, D and G
+    /// then differ per wavelength too).
+    pub fn is_dispersive(&self) -> bool {
+        matches!(self.varnish, VarnishTerms::Dispersive(_))
+    }
+
     /// For the batch path: the constant varnish index (`None` for bare metal)
     /// and the per-wavelength relative indices; `None` when the varnish
     /// disperses (refraction then differs per wavelength).

@@ -93,7 +93,7 @@ pub struct FastScene {
 /// constant varnish), each component contiguous so that a vector of them
 /// loads without transposition — the f32 geometry an f32 renderer's BRDF
 /// starts from. Made by [`FastScene::extend_lanes`] for that scene.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default)]
 pub struct FastPairs {
     /// h∥, h⊥, h_z of h = L + E (under a constant varnish: of the refracted
     /// pair).
@@ -204,7 +204,7 @@ fn round_lanes_dispatch((c, s): (f64, f64), pairs: &[Pair], out: [&mut [f32]; 5]
 /// A block's air pairs in the stroke frame, f64 structure-of-arrays: what a
 /// varnish refracts, transposed from the pairs once per block (a dispersive
 /// one refracts them at every wavelength).
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default)]
 struct AirColumns {
     h_par: Vec<f64>,
     h_perp: Vec<f64>,
