@@ -6,17 +6,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-10}
 port=18089
-cargo build --release --quiet
-RUST_LOG=warn ./target/release/glint serve --bind 127.0.0.1:$port &
-server=$!
-trap 'kill $server' EXIT
-for _ in $(seq 50); do curl -sf 127.0.0.1:$port/healthz >/dev/null && break; sleep 0.1; done
-lua=$(mktemp)
-cat > "$lua" <<'LUA'
-wrk.method = "POST"
-wrk.headers["Content-Type"] = "application/json"
-wrk.body = '{"material": {"metal": "al"}, "roughness": {"m_parallel": 0.1, "m_perpendicular": 0.2}, "varnish": {"index": 1.5}, "geometry": [{"incidence_deg": 45, "observation_deg": 40}]}'
-LUA
+source benches/serve.sh
+start_server $port
+lua=$(color_lua)
 echo "== GET /healthz"
 wrk -t2 -c32 -d"${seconds}s" --latency "http://127.0.0.1:$port/healthz"
 echo "== POST /v1/color (1 geometry, default grid)"

@@ -6,11 +6,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 port=18094
-cargo build --release --quiet
-RUST_LOG=warn ./target/release/glint serve --bind 127.0.0.1:$port &
-server=$!
-trap 'kill $server' EXIT
-for _ in $(seq 50); do curl -sf 127.0.0.1:$port/healthz >/dev/null && break; sleep 0.1; done
+source benches/serve.sh
+start_server $port
 scan() { # label, varnish JSON, grid step (degrees), wavelengths JSON
   for precision in exact fast; do
     for _ in 1 2 3; do
