@@ -644,6 +644,35 @@ async fn bad_inputs_get_clear_4xx_errors_and_the_server_stays_healthy() {
     let (status, body) = s.post_raw("/v1/brdf", vec![0xffu8, 0xfe, 0x00]).await;
     assert_error(status, &body, 400, "invalid_json", None, "binary");
 
+    // A member given twice is refused, at the top and nested; an escaped
+    // key means what it spells.
+    let scene = r#""roughness": {"m": 0.1}, "geometry": [{"incidence_deg": 30, "observation_deg": 30}], "wavelengths_nm": [550]"#;
+    let twice =
+        format!(r#"{{"material": {{"metal": "fe"}}, "material": {{"metal": "al"}}, {scene}}}"#);
+    let (status, body) = s.post_raw("/v1/brdf", twice).await;
+    assert_error(
+        status,
+        &body,
+        422,
+        "invalid_parameter",
+        Some("material"),
+        "key twice",
+    );
+    assert!(body["error"]["message"].as_str().unwrap().contains("twice"));
+    let nested = format!(r#"{{"material": {{"metal": "fe", "metal": "al"}}, {scene}}}"#);
+    let (status, body) = s.post_raw("/v1/brdf", nested).await;
+    assert_error(
+        status,
+        &body,
+        422,
+        "invalid_parameter",
+        Some("material.metal"),
+        "nested key twice",
+    );
+    let escaped = format!(r#"{{"m\u0061terial": {{"metal": "fe"}}, {scene}}}"#);
+    let (status, body) = s.post_raw("/v1/brdf", escaped).await;
+    assert_eq!(status, 200, "escaped key: {body}");
+
     let (status, body) = s.get("/v2/nothing").await;
     assert_error(status, &body, 404, "not_found", None, "unknown route");
     let r = s

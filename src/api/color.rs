@@ -6,8 +6,8 @@ use std::f64::consts::PI;
 use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, Mutex, OnceLock};
 
+use super::json::{Map, Value};
 use serde::Serialize;
-use serde_json::{Map, Value};
 
 use super::error::ApiError;
 use super::json::{choice, in_range, kind, numbers, parse_body, Obj};
@@ -210,7 +210,7 @@ fn parse_illuminant(v: Option<&Value>) -> Result<Illuminant, ApiError> {
     let names: Vec<&'static str> = StandardIlluminant::ALL.iter().map(|(n, _)| *n).collect();
     match v {
         None => Ok(Illuminant::Standard(StandardIlluminant::D50)),
-        Some(v @ Value::String(_)) => {
+        Some(v @ Value::Str(_)) => {
             let name = choice(v, "illuminant", &names)?;
             Ok(Illuminant::Standard(StandardIlluminant::ALL.iter().find(|(n, _)| *n == name).unwrap().1))
         }
@@ -618,7 +618,7 @@ fn spectral_keywords(v: &Viewing) -> Vec<(String, String)> {
     ]
 }
 
-fn include_spectrum(map: &Map<String, Value>) -> Result<bool, ApiError> {
+fn include_spectrum(map: &Map) -> Result<bool, ApiError> {
     match map.get("include_spectrum") {
         None | Some(Value::Null) => Ok(false),
         Some(Value::Bool(b)) => Ok(*b),
@@ -687,17 +687,29 @@ pub fn difference_response(body: &[u8]) -> Result<Vec<u8>, ApiError> {
             )),
         }
     };
-    let results: Vec<Value> = items
+    #[derive(Serialize)]
+    struct Difference {
+        de2000: f64,
+        de76: f64,
+    }
+    #[derive(Serialize)]
+    struct DifferenceBody {
+        results: Vec<Difference>,
+    }
+    let results = items
         .iter()
         .enumerate()
         .map(|(i, item)| {
             let o = Obj::item(item, "pairs", i)?;
             o.only(&["lab1", "lab2"])?;
             let (a, b) = (lab(&o, "lab1")?, lab(&o, "lab2")?);
-            Ok(serde_json::json!({"de2000": delta_e_2000(a, b), "de76": delta_e_76(a, b)}))
+            Ok(Difference {
+                de2000: delta_e_2000(a, b),
+                de76: delta_e_76(a, b),
+            })
         })
         .collect::<Result<_, ApiError>>()?;
-    serde_json::to_vec(&serde_json::json!({ "results": results })).map_err(|_| ApiError::internal())
+    json_bytes(&DifferenceBody { results })
 }
 
 /// Parses and validates a /v1/color body (cheap: no BRDF is evaluated).

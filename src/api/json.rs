@@ -1,16 +1,20 @@
-//! A small reader over `serde_json::Value` that tracks the JSON path of every
-//! field, so each validation message names the field at fault and what is
-//! allowed (API.md §"Errors").
+//! A small reader over a parsed request body that tracks the JSON path of
+//! every field, so each validation message names the field at fault and what
+//! is allowed (API.md §"Errors").
+//!
+//! The body is parsed by serde_json into a tree that borrows its strings
+//! from the request's bytes (`serde_json_borrow`): objects are lists of
+//! members, so a small body costs a handful of allocations, not one per key.
 
 use std::borrow::Cow;
 
-use serde_json::{Map, Value};
+pub use serde_json_borrow::{ObjectAsVec as Map, Value};
 
 use super::error::ApiError;
 
 /// Parses a request body: syntax errors are 400 `invalid_json`, a body that
 /// is not an object is 422.
-pub fn parse_body(bytes: &[u8]) -> Result<Map<String, Value>, ApiError> {
+pub fn parse_body(bytes: &[u8]) -> Result<Map<'_>, ApiError> {
     let value: Value = serde_json::from_slice(bytes)
         .map_err(|e| ApiError::invalid_json(format!("the body is not valid JSON: {e}")))?;
     match value {
@@ -28,7 +32,7 @@ pub fn kind(v: &Value) -> &'static str {
         Value::Null => "null",
         Value::Bool(_) => "a boolean",
         Value::Number(_) => "a number",
-        Value::String(_) => "a string",
+        Value::Str(_) => "a string",
         Value::Array(_) => "an array",
         Value::Object(_) => "an object",
     }
@@ -45,7 +49,7 @@ pub fn join(parent: &str, key: &str) -> String {
 
 /// An object being read, with its path.
 pub struct Obj<'a> {
-    map: &'a Map<String, Value>,
+    map: &'a Map<'a>,
     path: Path,
 }
 
@@ -67,7 +71,7 @@ impl Path {
 
 impl<'a> Obj<'a> {
     /// Wraps the top-level body.
-    pub fn root(map: &'a Map<String, Value>) -> Self {
+    pub fn root(map: &'a Map<'a>) -> Self {
         Obj {
             map,
             path: Path::Named(Cow::Borrowed("")),
@@ -75,18 +79,18 @@ impl<'a> Obj<'a> {
     }
 
     /// Reads `value` at `path` as an object (a literal path is not copied).
-    pub fn new(value: &'a Value, path: impl Into<Cow<'static, str>>) -> Result<Self, ApiError> {
+    pub fn new(value: &'a Value<'a>, path: impl Into<Cow<'static, str>>) -> Result<Self, ApiError> {
         let path = path.into();
         Self::at(value, || Path::Named(path))
     }
 
     /// Reads item `index` of the list `list` (a top-level field) as an
     /// object.
-    pub fn item(value: &'a Value, list: &'static str, index: usize) -> Result<Self, ApiError> {
+    pub fn item(value: &'a Value<'a>, list: &'static str, index: usize) -> Result<Self, ApiError> {
         Self::at(value, || Path::Item(list, index))
     }
 
-    fn at(value: &'a Value, path: impl FnOnce() -> Path) -> Result<Self, ApiError> {
+    fn at(value: &'a Value<'a>, path: impl FnOnce() -> Path) -> Result<Self, ApiError> {
         match value {
             Value::Object(map) => Ok(Obj { map, path: path() }),
             other => {
@@ -115,14 +119,24 @@ impl<'a> Obj<'a> {
     }
 
     /// A member, treating null as absent.
-    pub fn get(&self, key: &str) -> Option<&'a Value> {
+    pub fn get(&self, key: &str) -> Option<&'a Value<'a>> {
         self.map.get(key).filter(|v| !v.is_null())
     }
 
-    /// Refuses members not in `allowed`, naming the allowed ones.
+    /// Refuses members not in `allowed`, naming the allowed ones, and
+    /// members given twice (JSON leaves their meaning open, RFC 8259 §4).
     pub fn only(&self, allowed: &[&str]) -> Result<(), ApiError> {
-        for key in self.map.keys() {
-            if !allowed.contains(&key.as_str()) {
+        for (i, key) in self.map.keys().enumerate() {
+            if self.map.keys().take(i).any(|k| k == key) {
+                return Err(ApiError::invalid(
+                    self.field(key),
+                    format!(
+                        "field '{key}' is given twice in {}; give each field once",
+                        display(&self.path.text())
+                    ),
+                ));
+            }
+            if !allowed.contains(&key) {
                 return Err(ApiError::invalid(
                     self.field(key),
                     format!(
@@ -137,7 +151,7 @@ impl<'a> Obj<'a> {
     }
 
     /// A required member.
-    pub fn required(&self, key: &str, what: &str) -> Result<&'a Value, ApiError> {
+    pub fn required(&self, key: &str, what: &str) -> Result<&'a Value<'a>, ApiError> {
         self.get(key).ok_or_else(|| {
             ApiError::invalid(
                 self.field(key),

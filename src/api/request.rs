@@ -4,7 +4,7 @@
 
 use std::sync::Arc;
 
-use serde_json::{Map, Value};
+use super::json::{Map, Value};
 
 use super::error::ApiError;
 use super::json::{choice, in_range, kind, number, numbers, Obj};
@@ -709,7 +709,7 @@ pub struct BrdfRequest {
 /// Parses a /v1/brdf body into its job; `varnish_specular` asks for R_s as
 /// well (the JSON answer carries it, `.npy` does not).
 pub fn parse_brdf(
-    body: &Map<String, Value>,
+    body: &Map,
     db: &Database,
     limits: &Limits,
     varnish_specular: bool,
