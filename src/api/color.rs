@@ -7,7 +7,9 @@ use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, Mutex, OnceLock};
 
 use super::json::{Map, Value};
+use serde::ser::{SerializeStruct, Serializer};
 use serde::Serialize;
+use serde_json::value::RawValue;
 
 use super::error::ApiError;
 use super::json::{choice, in_range, kind, numbers, parse_body, Obj};
@@ -169,12 +171,22 @@ impl Viewing {
     }
 }
 
-/// The wavelengths a viewing evaluates at a tolerance, those it skips, and
-/// its weights restricted to the evaluated ones.
+/// The wavelengths a viewing evaluates at a tolerance, its weights
+/// restricted to them, and the JSON of the viewing and of the wavelengths it
+/// skips.
 struct Needed {
     evaluated: Vec<f64>,
-    skipped: Vec<f64>,
     weights: TristimulusWeights,
+    json: ViewingJson,
+}
+
+/// The members of a JSON answer that depend only on the viewing and the
+/// wavelengths it skips, serialised once with them: a cached viewing's
+/// answer then formats only its own numbers.
+struct ViewingJson {
+    white_xyz: Box<RawValue>,
+    wavelength_grid: Box<RawValue>,
+    skipped_wavelengths_nm: Box<RawValue>,
 }
 
 impl Needed {
@@ -188,8 +200,17 @@ impl Needed {
                 .collect()
         };
         let evaluated = pick(true);
+        let grid = &w.wavelengths_nm;
+        let json = ViewingJson {
+            white_xyz: raw_json(&w.white),
+            wavelength_grid: raw_json(&WavelengthGrid {
+                start_nm: grid[0],
+                stop_nm: grid[grid.len() - 1],
+                count: grid.len(),
+            }),
+            skipped_wavelengths_nm: raw_json(&pick(false)),
+        };
         Needed {
-            skipped: pick(false),
             weights: TristimulusWeights {
                 wavelengths_nm: evaluated.clone(),
                 weights: w
@@ -202,8 +223,16 @@ impl Needed {
                 white: w.white,
             },
             evaluated,
+            json,
         }
     }
+}
+
+/// `value` as JSON text, to be written verbatim into answers.
+fn raw_json(value: &impl Serialize) -> Box<RawValue> {
+    serde_json::to_string(value)
+        .and_then(RawValue::from_string)
+        .expect("numbers and lists of numbers serialise")
 }
 
 fn parse_illuminant(v: Option<&Value>) -> Result<Illuminant, ApiError> {
@@ -451,31 +480,38 @@ const SKIPPED_REASON: &str = "their illuminant × observer weights change X, Y a
 
 /// The viewing part of a colour response. The grid is summarised by its
 /// ends and count; the full list only comes with the spectrum it labels.
-#[derive(Serialize)]
 struct ViewingHeader<'a> {
     illuminant: &'static str,
     observer: &'static str,
     method: &'static str,
-    white_xyz: [f64; 3],
-    wavelength_grid: WavelengthGrid,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    json: &'a ViewingJson,
     wavelengths_nm: Option<&'a [f64]>,
 }
 
 impl<'a> ViewingHeader<'a> {
-    fn new(v: &'a Viewing, with_wavelengths: bool) -> Self {
-        let w = &v.weights.wavelengths_nm;
+    fn new(v: &'a Viewing, needed: &'a Needed, with_wavelengths: bool) -> Self {
         ViewingHeader {
             illuminant: v.illuminant.name(),
             observer: v.observer.as_str(),
             method: method_name(v.method),
-            white_xyz: v.weights.white,
-            wavelength_grid: WavelengthGrid {
-                start_nm: w[0],
-                stop_nm: w[w.len() - 1],
-                count: w.len(),
-            },
-            wavelengths_nm: with_wavelengths.then_some(w.as_slice()),
+            json: &needed.json,
+            wavelengths_nm: with_wavelengths.then_some(v.weights.wavelengths_nm.as_slice()),
+        }
+    }
+
+    /// Members written by the bodies that carry the header (at their top
+    /// level, first).
+    const FIELDS: usize = 6;
+
+    fn serialize_fields<S: SerializeStruct>(&self, s: &mut S) -> Result<(), S::Error> {
+        s.serialize_field("illuminant", self.illuminant)?;
+        s.serialize_field("observer", self.observer)?;
+        s.serialize_field("method", self.method)?;
+        s.serialize_field("white_xyz", &self.json.white_xyz)?;
+        s.serialize_field("wavelength_grid", &self.json.wavelength_grid)?;
+        match self.wavelengths_nm {
+            Some(w) => s.serialize_field("wavelengths_nm", w),
+            None => s.skip_field("wavelengths_nm"),
         }
     }
 }
@@ -487,32 +523,46 @@ struct WavelengthGrid {
     count: usize,
 }
 
+/// [`SKIPPED_REASON`] as a JSON string, escaped once.
+fn skipped_reason() -> &'static RawValue {
+    static REASON: OnceLock<Box<RawValue>> = OnceLock::new();
+    REASON.get_or_init(|| raw_json(&SKIPPED_REASON))
+}
+
 /// The engine's plan plus the wavelengths colour skipped.
 #[derive(Serialize)]
 struct ColorPlan<'a> {
     #[serde(flatten)]
     plan: &'a Plan,
-    skipped_wavelengths_nm: &'a [f64],
-    skipped_wavelengths_reason: &'static str,
+    skipped_wavelengths_nm: &'a RawValue,
+    skipped_wavelengths_reason: &'static RawValue,
 }
 
 impl<'a> ColorPlan<'a> {
-    fn new(plan: &'a Plan, skipped: &'a [f64]) -> Self {
+    fn new(plan: &'a Plan, needed: &'a Needed) -> Self {
         ColorPlan {
             plan,
-            skipped_wavelengths_nm: skipped,
-            skipped_wavelengths_reason: SKIPPED_REASON,
+            skipped_wavelengths_nm: &needed.json.skipped_wavelengths_nm,
+            skipped_wavelengths_reason: skipped_reason(),
         }
     }
 }
 
-/// The /v1/color JSON body.
-#[derive(Serialize)]
+/// The /v1/color JSON body: the viewing header, then the results and plan.
 struct ColorBody<'a> {
-    #[serde(flatten)]
     viewing: ViewingHeader<'a>,
     results: &'a [ColorResult],
     plan: ColorPlan<'a>,
+}
+
+impl Serialize for ColorBody<'_> {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut s = serializer.serialize_struct("ColorBody", ViewingHeader::FIELDS + 2)?;
+        self.viewing.serialize_fields(&mut s)?;
+        s.serialize_field("results", self.results)?;
+        s.serialize_field("plan", &self.plan)?;
+        s.end()
+    }
 }
 
 /// One aspecular angle of the /v1/multiangle JSON body.
@@ -527,17 +577,30 @@ struct MultiangleRow<'a> {
     srgb_hex: &'a str,
 }
 
-/// The /v1/multiangle JSON body.
-#[derive(Serialize)]
+/// The /v1/multiangle JSON body: the viewing header, then the rest.
 struct MultiangleBody<'a> {
-    #[serde(flatten)]
     viewing: ViewingHeader<'a>,
     incidence_deg: f64,
     flop_index: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
     flop_index_note: Option<&'static str>,
     results: Vec<MultiangleRow<'a>>,
     plan: ColorPlan<'a>,
+}
+
+impl Serialize for MultiangleBody<'_> {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut s = serializer.serialize_struct("MultiangleBody", ViewingHeader::FIELDS + 5)?;
+        self.viewing.serialize_fields(&mut s)?;
+        s.serialize_field("incidence_deg", &self.incidence_deg)?;
+        s.serialize_field("flop_index", &self.flop_index)?;
+        match self.flop_index_note {
+            Some(note) => s.serialize_field("flop_index_note", note)?,
+            None => s.skip_field("flop_index_note")?,
+        }
+        s.serialize_field("results", &self.results)?;
+        s.serialize_field("plan", &self.plan)?;
+        s.end()
+    }
 }
 
 fn method_name(method: Method) -> &'static str {
@@ -848,9 +911,9 @@ impl PreparedColor {
         match format {
             Format::Json => {
                 let body = ColorBody {
-                    viewing: ViewingHeader::new(&viewing, include_spectrum),
+                    viewing: ViewingHeader::new(&viewing, &needed, include_spectrum),
                     results: &results,
-                    plan: ColorPlan::new(&plan, &needed.skipped),
+                    plan: ColorPlan::new(&plan, &needed),
                 };
                 Ok((json_bytes(&body)?, format))
             }
@@ -911,7 +974,7 @@ impl PreparedColor {
         match format {
             Format::Json => {
                 let body = MultiangleBody {
-                    viewing: ViewingHeader::new(&viewing, false),
+                    viewing: ViewingHeader::new(&viewing, &needed, false),
                     incidence_deg: INCIDENCE_DEG,
                     flop_index: fi,
                     flop_index_note: fi.is_none().then_some(
@@ -930,7 +993,7 @@ impl PreparedColor {
                             srgb_hex: &r.srgb_hex,
                         })
                         .collect(),
-                    plan: ColorPlan::new(&plan, &needed.skipped),
+                    plan: ColorPlan::new(&plan, &needed),
                 };
                 Ok((json_bytes(&body)?, format))
             }
