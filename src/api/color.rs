@@ -24,7 +24,7 @@ use crate::color::difference::{delta_e_2000, delta_e_76};
 use crate::color::multiangle::{
     flop_index, observation_of_aspecular, ASPECULAR_DEG, INCIDENCE_DEG,
 };
-use crate::color::srgb::xyz_to_srgb;
+use crate::color::srgb::{xyz_to_srgb, Hex};
 use crate::color::tristimulus::{
     astm_e308_weights, integrate_weights, Illuminant, Method, TristimulusWeights,
 };
@@ -236,11 +236,19 @@ fn raw_json(value: &impl Serialize) -> Box<RawValue> {
 }
 
 fn parse_illuminant(v: Option<&Value>) -> Result<Illuminant, ApiError> {
-    let names: Vec<&'static str> = StandardIlluminant::ALL.iter().map(|(n, _)| *n).collect();
+    const NAMES: [&str; StandardIlluminant::ALL.len()] = {
+        let mut names = [""; StandardIlluminant::ALL.len()];
+        let mut i = 0;
+        while i < names.len() {
+            names[i] = StandardIlluminant::ALL[i].0;
+            i += 1;
+        }
+        names
+    };
     match v {
         None => Ok(Illuminant::Standard(StandardIlluminant::D50)),
         Some(v @ Value::Str(_)) => {
-            let name = choice(v, "illuminant", &names)?;
+            let name = choice(v, "illuminant", &NAMES)?;
             Ok(Illuminant::Standard(StandardIlluminant::ALL.iter().find(|(n, _)| *n == name).unwrap().1))
         }
         Some(v @ Value::Object(_)) => {
@@ -274,7 +282,7 @@ fn parse_illuminant(v: Option<&Value>) -> Result<Illuminant, ApiError> {
         }
         Some(other) => Err(ApiError::invalid(
             "illuminant",
-            format!("illuminant must be one of {} or {{\"wavelengths_nm\": [...], \"values\": [...]}}, not {}", names.join(", "), kind(other)),
+            format!("illuminant must be one of {} or {{\"wavelengths_nm\": [...], \"values\": [...]}}, not {}", NAMES.join(", "), kind(other)),
         )),
     }
 }
@@ -369,11 +377,16 @@ struct ColorResult {
     lab: [f64; 3],
     lch: [f64; 3],
     srgb: [f64; 3],
-    srgb_hex: String,
+    #[serde(serialize_with = "hex_text")]
+    srgb_hex: Hex,
     srgb_linear: [f64; 3],
     in_gamut: bool,
     #[serde(skip_serializing_if = "Option::is_none")]
     radiance_factor: Option<Vec<f64>>,
+}
+
+fn hex_text<S: Serializer>(hex: &Hex, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(hex.as_str())
 }
 
 /// Colours of `geometries` under `viewing`, evaluating only the wavelengths
@@ -412,11 +425,9 @@ fn colors(
         .iter()
         .enumerate()
         .map(|(i, g)| {
-            let beta: Vec<f64> = output.values[i * nl..(i + 1) * nl]
-                .iter()
-                .map(|v| PI * v)
-                .collect();
-            let xyz = kept_weights.xyz(&beta);
+            let values = &output.values[i * nl..(i + 1) * nl];
+            // β = π·BRDF; XYZ is linear in β.
+            let xyz = kept_weights.xyz(values).map(|x| PI * x);
             let lab = xyz_to_lab(xyz, w.white);
             let srgb = xyz_to_srgb(xyz, w.white);
             ColorResult {
@@ -430,7 +441,7 @@ fn colors(
                 srgb_hex: srgb.hex(),
                 srgb_linear: srgb.linear,
                 in_gamut: srgb.in_gamut,
-                radiance_factor: include_spectrum.then_some(beta),
+                radiance_factor: include_spectrum.then(|| values.iter().map(|v| PI * v).collect()),
             }
         })
         .collect();
@@ -784,16 +795,17 @@ pub fn prepare_color(
 ) -> Result<PreparedColor, ApiError> {
     let map = parse_body(body)?;
     let obj = Obj::root(&map);
-    let mut keys: Vec<&str> = SCENE_KEYS.to_vec();
-    keys.extend([
-        "geometry",
-        "wavelengths_nm",
-        "illuminant",
-        "observer",
-        "method",
-        "include_spectrum",
-    ]);
-    obj.only(&keys)?;
+    obj.only_among(&[
+        &SCENE_KEYS,
+        &[
+            "geometry",
+            "wavelengths_nm",
+            "illuminant",
+            "observer",
+            "method",
+            "include_spectrum",
+        ],
+    ])?;
     let scene = parse_scene(&obj, db)?;
     let geometries = parse_geometry(
         obj.required("geometry", "a list of geometries or a scan")?,
@@ -820,9 +832,10 @@ pub fn prepare_multiangle(
 ) -> Result<PreparedColor, ApiError> {
     let map = parse_body(body)?;
     let obj = Obj::root(&map);
-    let mut keys: Vec<&str> = SCENE_KEYS.to_vec();
-    keys.extend(["wavelengths_nm", "illuminant", "observer", "method"]);
-    obj.only(&keys)?;
+    obj.only_among(&[
+        &SCENE_KEYS,
+        &["wavelengths_nm", "illuminant", "observer", "method"],
+    ])?;
     let scene = parse_scene(&obj, db)?;
     let viewing = parse_viewing(&obj, limits)?;
     let geometries: Vec<Geometry> = ASPECULAR_DEG
@@ -990,7 +1003,7 @@ impl PreparedColor {
                             lab: r.lab,
                             lch: r.lch,
                             xyz: r.xyz,
-                            srgb_hex: &r.srgb_hex,
+                            srgb_hex: r.srgb_hex.as_str(),
                         })
                         .collect(),
                     plan: ColorPlan::new(&plan, &needed),

@@ -126,6 +126,12 @@ impl<'a> Obj<'a> {
     /// Refuses members not in `allowed`, naming the allowed ones, and
     /// members given twice (JSON leaves their meaning open, RFC 8259 §4).
     pub fn only(&self, allowed: &[&str]) -> Result<(), ApiError> {
+        self.only_among(&[allowed])
+    }
+
+    /// [`Obj::only`] with the allowed members in groups (say, the scene's
+    /// and an endpoint's own), so that no list is built per request.
+    pub fn only_among(&self, groups: &[&[&str]]) -> Result<(), ApiError> {
         for (i, key) in self.map.keys().enumerate() {
             if self.map.keys().take(i).any(|k| k == key) {
                 return Err(ApiError::invalid(
@@ -136,13 +142,13 @@ impl<'a> Obj<'a> {
                     ),
                 ));
             }
-            if !allowed.contains(&key) {
+            if !groups.iter().any(|allowed| allowed.contains(&key)) {
                 return Err(ApiError::invalid(
                     self.field(key),
                     format!(
                         "unknown field '{key}' in {}; allowed: {}",
                         display(&self.path.text()),
-                        allowed.join(", ")
+                        groups.concat().join(", ")
                     ),
                 ));
             }

@@ -715,9 +715,7 @@ pub fn parse_brdf(
     varnish_specular: bool,
 ) -> Result<BrdfRequest, ApiError> {
     let obj = Obj::root(body);
-    let mut keys: Vec<&str> = SCENE_KEYS.to_vec();
-    keys.extend(["geometry", "wavelengths_nm"]);
-    obj.only(&keys)?;
+    obj.only_among(&[&SCENE_KEYS, &["geometry", "wavelengths_nm"]])?;
     let scene = parse_scene(&obj, db)?;
     let geometries = parse_geometry(
         obj.required(

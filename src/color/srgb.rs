@@ -87,16 +87,27 @@ pub struct Srgb {
 
 impl Srgb {
     /// `#rrggbb` of the encoded, clipped components.
-    pub fn hex(&self) -> String {
+    pub fn hex(&self) -> Hex {
         const DIGITS: &[u8; 16] = b"0123456789abcdef";
-        let mut hex = String::with_capacity(7);
-        hex.push('#');
-        for v in self.encoded {
+        let mut hex = *b"#000000";
+        for (i, v) in self.encoded.iter().enumerate() {
             let byte = (v * 255.0).round() as u8;
-            hex.push(DIGITS[usize::from(byte >> 4)] as char);
-            hex.push(DIGITS[usize::from(byte & 15)] as char);
+            hex[1 + 2 * i] = DIGITS[usize::from(byte >> 4)];
+            hex[2 + 2 * i] = DIGITS[usize::from(byte & 15)];
         }
-        hex
+        Hex(hex)
+    }
+}
+
+/// An sRGB colour as `#rrggbb`, held inline (no allocation per colour).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Hex([u8; 7]);
+
+impl Hex {
+    /// The text `#rrggbb`.
+    pub fn as_str(&self) -> &str {
+        // Built from '#' and ASCII hex digits only.
+        std::str::from_utf8(&self.0).expect("ASCII")
     }
 }
 
@@ -136,7 +147,7 @@ mod tests {
         for v in s.linear {
             assert!((v - 1.0).abs() < 1e-3);
         }
-        assert_eq!(s.hex(), "#ffffff");
+        assert_eq!(s.hex().as_str(), "#ffffff");
     }
 
     #[test]
@@ -147,7 +158,7 @@ mod tests {
             encoded: [0.0, 0.5, 0.0627],
             in_gamut: true,
         };
-        assert_eq!(s.hex(), "#008010");
+        assert_eq!(s.hex().as_str(), "#008010");
     }
 
     #[test]
