@@ -32,11 +32,13 @@ pub use request::Limits;
 /// The OpenAPI document, served at `/openapi.yaml`.
 pub const OPENAPI_YAML: &str = include_str!("../../openapi/glint.yaml");
 
-/// Shared, cheap-to-clone state: the metal database and the limits.
-#[derive(Clone)]
-pub struct AppState {
+/// The server's state: the metal database, the limits and the compute
+/// slots. It lives as long as the process, so handlers share it by a plain
+/// reference (copying [`AppState`] touches no reference count, which two
+/// cores serving requests at once would otherwise pass back and forth).
+pub struct Shared {
     /// Metals (embedded plus `--data`).
-    pub db: Arc<Database>,
+    pub db: Database,
     /// Request limits.
     pub limits: Limits,
     /// Bounds the number of computations running at once, so that heavy
@@ -44,15 +46,28 @@ pub struct AppState {
     compute_slots: Arc<Semaphore>,
 }
 
+/// A handle to the server's [`Shared`] state; `Copy`.
+#[derive(Clone, Copy)]
+pub struct AppState(&'static Shared);
+
 impl AppState {
-    /// State over `db` with `limits`.
+    /// State over `db` with `limits`, kept for the rest of the process (a
+    /// server's state is never freed; each call keeps its own).
     pub fn new(db: Database, limits: Limits) -> Self {
         let slots = std::thread::available_parallelism().map_or(2, |n| n.get()) * 2;
-        AppState {
-            db: Arc::new(db),
+        AppState(Box::leak(Box::new(Shared {
+            db,
             limits,
             compute_slots: Arc::new(Semaphore::new(slots)),
-        }
+        })))
+    }
+}
+
+impl std::ops::Deref for AppState {
+    type Target = Shared;
+
+    fn deref(&self) -> &Shared {
+        self.0
     }
 }
 
@@ -235,10 +250,9 @@ async fn brdf(State(state): State<AppState>, request: Request) -> Result<Respons
     let (parts, body) = request.into_parts();
     let npy = wants_npy(&parts.headers, &parts.uri)?;
     let bytes = read_body(body, state.limits.max_body_bytes).await?;
-    let db = state.db.clone();
-    let limits = state.limits;
+    let (db, limits) = (&state.0.db, state.limits);
     let answer = compute(&state, move |cancel| {
-        response::brdf_answer(&bytes, &db, &limits, npy, cancel)
+        response::brdf_answer(&bytes, db, &limits, npy, cancel)
     })
     .await?;
     let content_type = if answer.is_npy() {
@@ -443,9 +457,9 @@ async fn color_like(
     let (parts, body) = request.into_parts();
     let format = negotiate(&parts.headers, &parts.uri)?;
     let bytes = read_body(body, state.limits.max_body_bytes).await?;
-    let (db, limits) = (state.db.clone(), state.limits);
+    let (db, limits) = (&state.0.db, state.limits);
     let (out, format) = if bytes.len() <= INLINE_BODY_BYTES {
-        let prepared = prepare(&bytes, &db, &limits, format)?;
+        let prepared = prepare(&bytes, db, &limits, format)?;
         if prepared.work(&limits) <= INLINE_WORK {
             prepared.answer(&limits, &AtomicBool::new(false))?
         } else {
@@ -453,7 +467,7 @@ async fn color_like(
         }
     } else {
         compute(&state, move |cancel| {
-            prepare(&bytes, &db, &limits, format)?.answer(&limits, cancel)
+            prepare(&bytes, db, &limits, format)?.answer(&limits, cancel)
         })
         .await?
     };
