@@ -27,30 +27,37 @@ fn mul(m: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
     ]
 }
 
-fn inverse(m: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+/// The inverse of `m` by its adjugate (evaluated at compile time for the
+/// constant matrices here).
+const fn inverse(m: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
     let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
         - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
         + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
-    let c =
-        |r0: usize, c0: usize, r1: usize, c1: usize| m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0];
+    // The 2 × 2 minor of rows r0, r1 and columns c0, c1.
+    const fn c(m: &[[f64; 3]; 3], r0: usize, c0: usize, r1: usize, c1: usize) -> f64 {
+        m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0]
+    }
     [
         [
-            c(1, 1, 2, 2) / det,
-            -c(0, 1, 2, 2) / det,
-            c(0, 1, 1, 2) / det,
+            c(m, 1, 1, 2, 2) / det,
+            -c(m, 0, 1, 2, 2) / det,
+            c(m, 0, 1, 1, 2) / det,
         ],
         [
-            -c(1, 0, 2, 2) / det,
-            c(0, 0, 2, 2) / det,
-            -c(0, 0, 1, 2) / det,
+            -c(m, 1, 0, 2, 2) / det,
+            c(m, 0, 0, 2, 2) / det,
+            -c(m, 0, 0, 1, 2) / det,
         ],
         [
-            c(1, 0, 2, 1) / det,
-            -c(0, 0, 2, 1) / det,
-            c(0, 0, 1, 1) / det,
+            c(m, 1, 0, 2, 1) / det,
+            -c(m, 0, 0, 2, 1) / det,
+            c(m, 0, 0, 1, 1) / det,
         ],
     ]
 }
+
+/// Cone responses → XYZ.
+const BRADFORD_INVERSE: [[f64; 3]; 3] = inverse(&BRADFORD);
 
 /// Bradford adaptation of `xyz` from white `source` to white `target`
 /// (whites on any common scale; only their chromaticity matters).
@@ -62,7 +69,7 @@ pub fn bradford_adapt(xyz: [f64; 3], source: [f64; 3], target: [f64; 3]) -> [f64
         cone[1] * t[1] / s[1],
         cone[2] * t[2] / s[2],
     ];
-    mul(&inverse(&BRADFORD), scaled)
+    mul(&BRADFORD_INVERSE, scaled)
 }
 
 /// The sRGB encoding of a linear component (IEC 61966-2-1 §5.2).
@@ -79,7 +86,8 @@ pub fn encode(linear: f64) -> f64 {
 pub struct Srgb {
     /// Linear components, unclipped (may be < 0 or > 1).
     pub linear: [f64; 3],
-    /// Encoded components, clipped to [0, 1].
+    /// Encoded components, clipped to [0, 1] (a clipped channel is exactly
+    /// 0 or 1).
     pub encoded: [f64; 3],
     /// True when every linear component lies in [0, 1].
     pub in_gamut: bool,
@@ -124,7 +132,9 @@ pub fn xyz_to_srgb(xyz: [f64; 3], white: [f64; 3]) -> Srgb {
     };
     let linear = mul(&XYZ_TO_LINEAR_SRGB, d65);
     let in_gamut = linear.iter().all(|v| (-1e-9..=1.0 + 1e-9).contains(v));
-    let encoded = linear.map(|v| encode(v.clamp(0.0, 1.0)));
+    // The formula gives 1.055 − 0.055 = 1 − 2⁻⁵³ at 1: a clipped channel is
+    // written as 1 itself.
+    let encoded = linear.map(|v| if v >= 1.0 { 1.0 } else { encode(v.max(0.0)) });
     Srgb {
         linear,
         encoded,
@@ -148,6 +158,29 @@ mod tests {
             assert!((v - 1.0).abs() < 1e-3);
         }
         assert_eq!(s.hex().as_str(), "#ffffff");
+    }
+
+    #[test]
+    fn channels_beyond_white_clip_to_exactly_one() {
+        let white = [95.047, 100.0, 108.883];
+        let s = xyz_to_srgb(white.map(|v| 5.0 * v), white);
+        assert_eq!(s.encoded, [1.0; 3]);
+        assert!(!s.in_gamut);
+        let dark = xyz_to_srgb([-1.0, -1.0, -1.0], white);
+        assert_eq!(dark.encoded, [0.0; 3]);
+    }
+
+    #[test]
+    fn the_constant_inverse_inverts_bradford() {
+        for i in 0..3 {
+            for j in 0..3 {
+                let product: f64 = (0..3)
+                    .map(|k| BRADFORD[i][k] * BRADFORD_INVERSE[k][j])
+                    .sum();
+                let identity = if i == j { 1.0 } else { 0.0 };
+                assert!((product - identity).abs() < 1e-15, "{i} {j}: {product}");
+            }
+        }
     }
 
     #[test]
