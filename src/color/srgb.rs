@@ -172,11 +172,9 @@ mod tests {
 
     #[test]
     fn the_constant_inverse_inverts_bradford() {
-        for i in 0..3 {
+        for (i, row) in BRADFORD.iter().enumerate() {
             for j in 0..3 {
-                let product: f64 = (0..3)
-                    .map(|k| BRADFORD[i][k] * BRADFORD_INVERSE[k][j])
-                    .sum();
+                let product: f64 = (0..3).map(|k| row[k] * BRADFORD_INVERSE[k][j]).sum();
                 let identity = if i == j { 1.0 } else { 0.0 };
                 assert!((product - identity).abs() < 1e-15, "{i} {j}: {product}");
             }
