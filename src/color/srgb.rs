@@ -172,11 +172,10 @@ mod tests {
 
     #[test]
     fn the_constant_inverse_inverts_bradford() {
-        for (i, row) in BRADFORD.iter().enumerate() {
-            for j in 0..3 {
-                let product: f64 = (0..3).map(|k| row[k] * BRADFORD_INVERSE[k][j]).sum();
-                let identity = if i == j { 1.0 } else { 0.0 };
-                assert!((product - identity).abs() < 1e-15, "{i} {j}: {product}");
+        for basis in [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]] {
+            let back = mul(&BRADFORD, mul(&BRADFORD_INVERSE, basis));
+            for (b, e) in back.iter().zip(basis) {
+                assert!((b - e).abs() < 1e-15, "{basis:?} -> {back:?}");
             }
         }
     }
