@@ -6,7 +6,7 @@
 //! ([`SpectralTerms`]), the geometry terms once per geometry (inside
 //! [`SpectralTerms::accumulate`]).
 
-use std::collections::HashMap;
+use foldhash::{HashMap, HashMapExt};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
 

@@ -1,7 +1,7 @@
 //! `POST /v1/color`, `POST /v1/multiangle` and `POST /v1/difference`
 //! (API.md): colour from the BRDF engine, as JSON or CGATS.17.
 
-use std::collections::HashMap;
+use foldhash::{HashMap, HashMapExt};
 use std::f64::consts::PI;
 use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, Mutex, OnceLock};
@@ -149,7 +149,7 @@ impl Viewing {
         if self.cache_key.is_none() {
             return compute();
         }
-        let mask_key = (Arc::as_ptr(&self.weights) as usize, tolerance.to_bits());
+        let mask_key = mask_key(&self.weights, tolerance);
         if let Some(needed) = weights_cache().lock().ok().and_then(|c| {
             c.masks
                 .get(&mask_key)
@@ -400,19 +400,25 @@ fn colors(
     cancel: &AtomicBool,
 ) -> Result<(Vec<ColorResult>, Plan, Arc<Needed>), ApiError> {
     let w = &viewing.weights;
-    let needed = if include_spectrum {
-        Arc::new(Needed::new(w, &vec![true; w.wavelengths_nm.len()]))
-    } else {
-        viewing.needed(scene.tolerance)
+    let (needed, terms) = match cached_needed_and_terms(scene, viewing, include_spectrum) {
+        Some(both) => both,
+        None => {
+            let needed = if include_spectrum {
+                Arc::new(Needed::new(w, &vec![true; w.wavelengths_nm.len()]))
+            } else {
+                viewing.needed(scene.tolerance)
+            };
+            let terms = match (
+                &scene.material,
+                include_spectrum || viewing.cache_key.is_none(),
+            ) {
+                (Material::Metal(table), false) => Some(cached_terms(scene, table, &needed)?),
+                _ => None,
+            };
+            (needed, terms)
+        }
     };
     let (evaluated, kept_weights) = (&needed.evaluated, &needed.weights);
-    let terms = match (
-        &scene.material,
-        include_spectrum || viewing.cache_key.is_none(),
-    ) {
-        (Material::Metal(table), false) => Some(cached_terms(scene, table, &needed)?),
-        _ => None,
-    };
     let request = build_job_with(scene, geometries, evaluated, terms, limits, false)?;
     let output = request
         .job
@@ -448,6 +454,58 @@ fn colors(
     Ok((results, output.plan, needed))
 }
 
+/// The needed wavelengths of a cached viewing at the scene's tolerance and,
+/// for a database metal, its spectral terms on them, when the cache holds
+/// both: one look into the cache instead of two ([`Viewing::needed`],
+/// [`cached_terms`]). `None` otherwise (including with the spectrum, which
+/// evaluates every wavelength).
+fn cached_needed_and_terms(
+    scene: &Scene,
+    viewing: &Viewing,
+    include_spectrum: bool,
+) -> Option<(Arc<Needed>, Option<Arc<SpectralTerms>>)> {
+    if include_spectrum || viewing.cache_key.is_none() {
+        return None;
+    }
+    let cache = weights_cache().lock().ok()?;
+    let mask_key = mask_key(&viewing.weights, scene.tolerance);
+    let needed = cache
+        .masks
+        .get(&mask_key)
+        .filter(|(w, _)| Arc::ptr_eq(w, &viewing.weights))
+        .map(|(_, m)| m)?;
+    let terms = match &scene.material {
+        Material::Metal(table) => Some(
+            cache
+                .terms
+                .get(&terms_key(scene, table, needed))
+                .filter(|(t, n, _)| Arc::ptr_eq(t, table) && Arc::ptr_eq(n, needed))
+                .map(|(_, _, terms)| terms.clone())?,
+        ),
+        _ => None,
+    };
+    Some((needed.clone(), terms))
+}
+
+/// The masks' key: the address of the weights (kept alive by the entry) and
+/// the tolerance.
+fn mask_key(weights: &Arc<TristimulusWeights>, tolerance: f64) -> (usize, u64) {
+    (Arc::as_ptr(weights) as usize, tolerance.to_bits())
+}
+
+/// The terms' key of `scene` with the database's `table` on `needed`.
+fn terms_key(scene: &Scene, table: &Arc<MetalTable>, needed: &Arc<Needed>) -> TermsKey {
+    let varnish = scene.surface.varnish.map(|v| match v.index {
+        VarnishIndex::Constant(n) => (false, n.to_bits(), 0),
+        VarnishIndex::Cauchy { a, b_um2 } => (true, a.to_bits(), b_um2.to_bits()),
+    });
+    (
+        Arc::as_ptr(table) as usize,
+        Arc::as_ptr(needed) as usize,
+        varnish,
+    )
+}
+
 /// The spectral terms of `scene` (its metal, the database's `table`) on the
 /// evaluated wavelengths of a cached viewing (`needed`), from the cache:
 /// sampling a table and preparing the relative indices on ~100 wavelengths
@@ -457,15 +515,7 @@ fn cached_terms(
     table: &Arc<MetalTable>,
     needed: &Arc<Needed>,
 ) -> Result<Arc<SpectralTerms>, ApiError> {
-    let varnish = scene.surface.varnish.map(|v| match v.index {
-        VarnishIndex::Constant(n) => (false, n.to_bits(), 0),
-        VarnishIndex::Cauchy { a, b_um2 } => (true, a.to_bits(), b_um2.to_bits()),
-    });
-    let key = (
-        Arc::as_ptr(table) as usize,
-        Arc::as_ptr(needed) as usize,
-        varnish,
-    );
+    let key = terms_key(scene, table, needed);
     if let Some(terms) = weights_cache().lock().ok().and_then(|c| {
         c.terms
             .get(&key)
@@ -1110,6 +1160,21 @@ mod tests {
             let fresh = prepared.scene.spectral_terms(&needed.evaluated).unwrap();
             assert_eq!(terms.per_wavelength(), fresh.per_wavelength(), "{varnish}");
             assert_eq!(terms.varnish_kind(), fresh.varnish_kind(), "{varnish}");
+            // The one-look path finds the same two, and stands aside for
+            // the spectrum (which evaluates every wavelength).
+            let (n, t) = cached_needed_and_terms(&prepared.scene, &prepared.viewing, false)
+                .expect("both are cached now");
+            assert!(Arc::ptr_eq(&n, &needed), "{varnish}");
+            assert!(
+                Arc::ptr_eq(&t.expect("a database metal"), &terms),
+                "{varnish}"
+            );
+            assert!(cached_needed_and_terms(&prepared.scene, &prepared.viewing, true).is_none());
         }
+        // A tolerance not seen before: nothing cached yet.
+        let body = r#"{"material": {"metal": "al"}, "roughness": {"m": 0.1}, "tolerance": 0.0123,
+            "geometry": [{"incidence_deg": 45, "observation_deg": 40}]}"#;
+        let prepared = prepare_color(body.as_bytes(), &db, &limits, Format::Json).unwrap();
+        assert!(cached_needed_and_terms(&prepared.scene, &prepared.viewing, false).is_none());
     }
 }
