@@ -32,7 +32,8 @@ info:
     with `?format=cgats` or `Accept: application/x-cgats`.
 
     **Requests.** Bodies are JSON objects. Unknown members are refused (422
-    `invalid_parameter`, naming the allowed ones); a member whose value is
+    `invalid_parameter`, naming the allowed ones), and so is a member given
+    twice in one object (JSON leaves its meaning open); a member whose value is
     `null` is treated as absent, so its default applies. Every validation
     error names the field at fault (`error.field`, a JSON path such as
     `light.incidence_range_deg` or `geometry[3].observation_deg`) and says
