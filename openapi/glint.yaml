@@ -353,6 +353,7 @@ paths:
                   skipped_integrals: 0
                   integrated_geometries: 1
                   quadrature_points: 60
+                  fresnel_shared_geometries: 0
                   max_estimated_rel_error: 8.312280000419155e-17
                   converged: true
                   lobe_width_deg: 3.437746770784939
@@ -587,6 +588,7 @@ paths:
                   skipped_integrals: 0
                   integrated_geometries: 0
                   quadrature_points: 2
+                  fresnel_shared_geometries: 0
                   max_estimated_rel_error: 0.0
                   converged: true
                   lobe_width_deg: 11.459155902616466
@@ -739,6 +741,7 @@ paths:
                   skipped_integrals: 0
                   integrated_geometries: 0
                   quadrature_points: 6
+                  fresnel_shared_geometries: 0
                   max_estimated_rel_error: 0.0
                   converged: true
                   lobe_width_deg: 34.37746770784939
@@ -1775,6 +1778,7 @@ components:
         - skipped_integrals
         - integrated_geometries
         - quadrature_points
+        - fresnel_shared_geometries
         - max_estimated_rel_error
         - converged
         - lobe_width_deg
@@ -1829,6 +1833,10 @@ components:
           type: integer
           minimum: 0
           description: Integrand evaluations in total (each one lobe plus the Fresnel term at every wavelength), including the probes that justified skips; 1 per collimated geometry.
+        fresnel_shared_geometries:
+          type: integer
+          minimum: 0
+          description: Collimated geometries (at more than 4 wavelengths, under no or a constant varnish) whose Fresnel factors were those of an earlier geometry of their block of 4096 with the same facet incidence ψ′, to the bit, and were reused instead of recomputed — F is the only factor that depends on wavelength, and scans repeat ψ′ (in the plane of incidence along every ψ + θ). The values are the same to the bit as without the reuse. A block stops looking for repeats when its first 256 geometries repeat fewer than a quarter.
         max_estimated_rel_error:
           type: number
           minimum: 0

@@ -97,6 +97,11 @@ pub struct Plan {
     pub integrated_geometries: usize,
     /// Integrand evaluations (each: one lobe + F per wavelength) in total.
     pub quadrature_points: usize,
+    /// Geometries whose Fresnel factors at every wavelength were those of an
+    /// earlier geometry with the same facet incidence ψ′ (to the bit), and
+    /// reused instead of recomputed (collimated light at more than 4
+    /// wavelengths: see [`SpectralTerms::accumulate_sharing_fresnel`]).
+    pub fresnel_shared_geometries: usize,
     /// Largest estimated relative error of any integral.
     pub max_estimated_rel_error: f64,
     /// False if any integral hit the quadrature budget before the tolerance.
@@ -151,6 +156,14 @@ const BATCH_GEOMETRIES: usize = 512;
 /// Collimated jobs of at most this many samples (geometries × wavelengths,
 /// ≈ 50 µs) run on the calling thread.
 const SEQUENTIAL_MAX_SAMPLES: usize = 8192;
+/// From this many geometries, collimated light at more than
+/// [`BATCH_MAX_WAVELENGTHS`] wavelengths shares F between equal facet
+/// incidences (fewer rarely repeat one, and a one-geometry colour request
+/// would only pay for the lookup).
+const SHARING_MIN_GEOMETRIES: usize = 16;
+/// Geometries per block that share F: a block of a scan holds a few rows of
+/// incidences, whose ψ′ repeat along every ψ + θ.
+const SHARING_GEOMETRIES: usize = 4096;
 /// Below this many geometries `"fast"` runs the exact path: fitting F costs
 /// about as much per wavelength as ~2000 exact evaluations (BENCHMARKS.md),
 /// which fewer geometries do not earn back.
@@ -340,6 +353,61 @@ impl BrdfJob {
         Some(Ok(()))
     }
 
+    /// Collimated light at more wavelengths under a constant varnish (or
+    /// none), from [`SHARING_MIN_GEOMETRIES`] geometries: blocks of
+    /// geometries, each geometry's spectrum vectorised over wavelengths as
+    /// in the per-geometry path, with F computed once per facet incidence of
+    /// the block and reused by the geometries that repeat it (the same
+    /// values to the bit). `None` when it does not apply.
+    fn run_sharing_fresnel(
+        &self,
+        cancel: &AtomicBool,
+        values: &mut [f64],
+        plan: &mut Plan,
+    ) -> Option<Result<(), Cancelled>> {
+        if !matches!(self.light, Light::Collimated)
+            || self.terms.is_dispersive()
+            || self.geometries.len() < SHARING_MIN_GEOMETRIES
+        {
+            return None;
+        }
+        let nl = self.terms.len();
+        let block = |(out, geometries): (&mut [f64], &[Geometry])| {
+            if cancel.load(Ordering::Relaxed) {
+                return 0;
+            }
+            let pairs = geometries
+                .iter()
+                .map(|g| Pair::in_plane_deg(g.incidence_deg, g.observation_deg, g.azimuth_deg));
+            self.terms.accumulate_sharing_fresnel(
+                pairs,
+                &self.surface.roughness,
+                self.surface.model,
+                out,
+            )
+        };
+        let reused: usize = if self.is_small() {
+            values
+                .chunks_mut(SHARING_GEOMETRIES * nl)
+                .zip(self.geometries.chunks(SHARING_GEOMETRIES))
+                .map(block)
+                .sum()
+        } else {
+            values
+                .par_chunks_mut(SHARING_GEOMETRIES * nl)
+                .zip(self.geometries.par_chunks(SHARING_GEOMETRIES))
+                .map(block)
+                .sum()
+        };
+        if cancel.load(Ordering::Relaxed) {
+            return Some(Err(Cancelled));
+        }
+        plan.collimated_geometries = self.geometries.len();
+        plan.quadrature_points = self.geometries.len();
+        plan.fresnel_shared_geometries = reused;
+        Some(Ok(()))
+    }
+
     /// `precision: "fast"`: collimated light (any varnish; a dispersive one
     /// has its lanes per wavelength) and enough geometries — 4096, or 512
     /// when every wavelength's fit of F is cached. Small jobs run on the
@@ -492,7 +560,10 @@ impl BrdfJob {
                 Err(note) => plan.precision_note = Some(note),
             }
         }
-        if let Some(output) = self.run_batched(cancel, &mut values, &mut plan) {
+        if let Some(output) = self
+            .run_batched(cancel, &mut values, &mut plan)
+            .or_else(|| self.run_sharing_fresnel(cancel, &mut values, &mut plan))
+        {
             return output.map(|()| {
                 plan.compute_ms = started.elapsed().as_secs_f64() * 1e3;
                 BrdfOutput { values, plan }
@@ -584,6 +655,60 @@ mod tests {
 
     /// Under a dispersive varnish the batch path (lobes vectorised over the
     /// geometries, per wavelength) gives the per-geometry path's values.
+    #[test]
+    fn shared_fresnel_equals_the_per_geometry_path_to_the_bit() {
+        use crate::model::{IndexSamples, Varnish, VarnishIndex};
+        let samples = IndexSamples {
+            wavelengths_nm: vec![400.0, 500.0, 600.0, 700.0, 800.0, 900.0],
+            n: vec![0.4, 0.5, 0.6, 0.7, 0.8, 0.9],
+            kappa: vec![4.0, 4.5, 5.0, 5.5, 6.0, 6.5],
+        };
+        let nl = samples.wavelengths_nm.len();
+        for varnish in [None, Some(1.5)] {
+            // Both below and above the sequential limit (8192 samples).
+            for count in [SHARING_MIN_GEOMETRIES - 1, 900, 9000] {
+                let mut job = job(count, Precision::Exact);
+                job.surface.varnish = varnish.map(|n_v| Varnish {
+                    index: VarnishIndex::Constant(n_v),
+                });
+                job.terms = Arc::new(SpectralTerms::new(&samples, job.surface.varnish.as_ref()));
+                let out = job.run(&AtomicBool::new(false)).unwrap();
+                assert_eq!(out.plan.evaluation, "per_geometry");
+                assert_eq!(out.plan.collimated_geometries, count);
+                if count < SHARING_MIN_GEOMETRIES {
+                    assert_eq!(out.plan.fresnel_shared_geometries, 0);
+                } else if varnish.is_none() {
+                    // Bare metal repeats ψ′ along every ψ + θ of the scan.
+                    // (Refraction breaks that: under the varnish the first
+                    // geometries of a block repeat too few for sharing to
+                    // pay, and it stops; the values are the same either way.)
+                    assert!(
+                        out.plan.fresnel_shared_geometries > count / 4,
+                        "{varnish:?} {count}: {}",
+                        out.plan.fresnel_shared_geometries
+                    );
+                }
+                for (g, got) in job.geometries.iter().zip(out.values.chunks(nl)) {
+                    let pair =
+                        Pair::in_plane_deg(g.incidence_deg, g.observation_deg, g.azimuth_deg);
+                    let mut want = vec![0.0; nl];
+                    job.terms.accumulate(
+                        &pair,
+                        &job.surface.roughness,
+                        job.surface.model,
+                        1.0,
+                        &mut want,
+                    );
+                    let same = got
+                        .iter()
+                        .zip(&want)
+                        .all(|(a, b)| a.to_bits() == b.to_bits());
+                    assert!(same, "{varnish:?} {g:?}: {got:?} vs {want:?}");
+                }
+            }
+        }
+    }
+
     #[test]
     fn dispersive_batch_equals_the_per_geometry_path() {
         use crate::model::{IndexSamples, Varnish, VarnishIndex};

@@ -17,6 +17,7 @@ use super::fresnel::{
 };
 use super::geometry::Pair;
 use super::varnish::Varnish;
+use foldhash::HashMap;
 
 /// The two variants of MODEL.md; the one dispatch point is [`lobe`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -131,6 +132,10 @@ fn varnished_lobe(pair: &Pair, roughness: &Roughness, model: Model, n_v: f64) ->
     })
 }
 
+/// Pairs [`SpectralTerms::accumulate_sharing_fresnel`] looks up before it
+/// judges whether sharing F pays for the rest of its pairs.
+pub const SHARING_PROBE: usize = 256;
+
 /// The metal's index sampled on a request's wavelengths.
 #[derive(Debug, Clone, PartialEq)]
 pub struct IndexSamples {
@@ -244,6 +249,70 @@ impl SpectralTerms {
             .map(|i| self.fresnel_index.index(i))
             .collect();
         (n_v, indices)
+    }
+
+    /// BRDF(λ) of each of `pairs` (directions in air) into its row of `out`
+    /// (`pairs.len()` rows of one slot per wavelength, zero on entry): what
+    /// [`Self::accumulate`] gives with weight 1, bit for bit, but with F(λ)
+    /// computed once per facet incidence and reused by every later pair
+    /// whose cos ψ′ is the same to the bit (ISSUE "skip what a scene does
+    /// not need": scans repeat ψ′, in the plane of incidence once per
+    /// ψ + θ). F is the only factor that depends on λ, and a reused row is
+    /// the same numbers F would be recomputed as. When the first
+    /// [`SHARING_PROBE`] pairs reuse less than a quarter of their rows, the
+    /// rest are evaluated directly, so pairs that repeat nothing pay for
+    /// the lookups of the probe only. Returns how many pairs reused a row.
+    ///
+    /// # Panics
+    /// Under a dispersive varnish (whose lobes differ per wavelength).
+    pub fn accumulate_sharing_fresnel(
+        &self,
+        pairs: impl IntoIterator<Item = Pair>,
+        roughness: &Roughness,
+        model: Model,
+        out: &mut [f64],
+    ) -> usize {
+        let n_v = match self.varnish {
+            VarnishTerms::None => None,
+            VarnishTerms::Constant(n_v) => Some(n_v),
+            VarnishTerms::Dispersive(_) => panic!("F is shared only under a constant varnish"),
+        };
+        let nl = self.len();
+        if nl == 0 {
+            return 0;
+        }
+        // cos ψ′ by its bits → the row of `rows` holding F there.
+        let mut index: HashMap<u64, usize> = HashMap::default();
+        let mut rows: Vec<f64> = Vec::new();
+        let (mut reused, mut probed) = (0, 0);
+        for (pair, row) in pairs.into_iter().zip(out.chunks_mut(nl)) {
+            let Some(lobe) = lobe(&pair, roughness, model, n_v) else {
+                continue;
+            };
+            if probed == SHARING_PROBE && 4 * reused < SHARING_PROBE {
+                accumulate_fresnel(lobe.cos_chi, &self.fresnel_index, lobe.scale, row);
+                continue;
+            }
+            probed += 1;
+            let bits = lobe.cos_chi.to_bits();
+            let k = match index.get(&bits) {
+                Some(&k) => {
+                    reused += 1;
+                    k
+                }
+                None => {
+                    let k = rows.len() / nl;
+                    rows.resize(rows.len() + nl, 0.0);
+                    accumulate_fresnel(lobe.cos_chi, &self.fresnel_index, 1.0, &mut rows[k * nl..]);
+                    index.insert(bits, k);
+                    k
+                }
+            };
+            for (slot, f) in row.iter_mut().zip(&rows[k * nl..(k + 1) * nl]) {
+                *slot += lobe.scale * f;
+            }
+        }
+        reused
     }
 
     /// Adds `weight` · BRDF(λ) of the air pair `pair` to `out` (one slot per
@@ -498,5 +567,58 @@ mod tests {
             (albedo - f0).abs() < 0.01 * f0,
             "albedo {albedo} vs F(0) {f0}"
         );
+    }
+
+    /// Sharing F between equal facet incidences gives what
+    /// [`SpectralTerms::accumulate`] gives, to the bit, whether or not the
+    /// pairs repeat ψ′ (an in-plane scan does along every ψ + θ; random
+    /// directions do not, and stop sharing after the probe).
+    #[test]
+    fn sharing_fresnel_is_bit_for_bit_the_per_pair_spectrum() {
+        let index = IndexSamples {
+            wavelengths_nm: vec![400.0, 500.0, 600.0, 700.0, 800.0, 900.0],
+            n: vec![1.2, 0.9, 0.5, 0.2, 0.25, 0.3],
+            kappa: vec![2.0, 3.1, 4.0, 5.2, 6.0, 7.1],
+        };
+        let roughness = Roughness::anisotropic(0.2, 0.3, 20.0);
+        let scan: Vec<Pair> = (0..=30)
+            .flat_map(|i| (0..=30).map(move |j| (3.0 * i as f64, 3.0 * j as f64)))
+            .flat_map(|(psi, theta)| {
+                [-180.0, 0.0, 45.0].map(|phi| Pair::in_plane_deg(psi, theta, phi))
+            })
+            .collect();
+        let random = crate::model::geometry::uniform_pairs(2000, 11);
+        for n_v in [None, Some(1.5)] {
+            let s = surface(roughness, n_v, Model::Physical);
+            let terms = SpectralTerms::new(&index, s.varnish.as_ref());
+            for model in [Model::Physical, Model::Paper] {
+                for (pairs, repeats) in [(&scan, true), (&random, false)] {
+                    let nl = terms.len();
+                    let mut shared = vec![0.0; pairs.len() * nl];
+                    let reused = terms.accumulate_sharing_fresnel(
+                        pairs.iter().copied(),
+                        &roughness,
+                        model,
+                        &mut shared,
+                    );
+                    let mut each = vec![0.0; pairs.len() * nl];
+                    for (pair, row) in pairs.iter().zip(each.chunks_mut(nl)) {
+                        terms.accumulate(pair, &roughness, model, 1.0, row);
+                    }
+                    assert!(
+                        shared
+                            .iter()
+                            .zip(&each)
+                            .all(|(a, b)| a.to_bits() == b.to_bits()),
+                        "{n_v:?} {model:?} repeats {repeats}"
+                    );
+                    if repeats {
+                        assert!(reused > pairs.len() / 4, "{n_v:?} {model:?}: {reused}");
+                    } else {
+                        assert!(reused < SHARING_PROBE / 4, "{n_v:?} {model:?}: {reused}");
+                    }
+                }
+            }
+        }
     }
 }
