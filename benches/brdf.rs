@@ -244,6 +244,35 @@ fn skips_bench(c: &mut Criterion) {
             })
         });
     }
+    // F shared between equal facet incidences: one engine block of an
+    // in-plane scan (ψ 0–44°, θ 0–90° by 1°, 41 λ), against F for every
+    // geometry.
+    let scan: Vec<Pair> = (0..45)
+        .flat_map(|i| (0..91).map(move |j| Pair::in_plane_deg(i as f64, j as f64, 0.0)))
+        .collect();
+    let spectrum_41 = SpectralTerms::new(&constant_index(2.29, 3.37, 41), None);
+    let brushed = Roughness::anisotropic(0.2, 0.3, 0.0);
+    let mut rows = vec![0.0; scan.len() * 41];
+    g.bench_function("scan_block_41_fresnel_shared", |b| {
+        b.iter(|| {
+            rows.fill(0.0);
+            black_box(spectrum_41.accumulate_sharing_fresnel(
+                scan.iter().copied(),
+                &brushed,
+                Model::Physical,
+                &mut rows,
+            ))
+        })
+    });
+    g.bench_function("scan_block_41_fresnel_each", |b| {
+        b.iter(|| {
+            rows.fill(0.0);
+            for (p, row) in scan.iter().zip(rows.chunks_mut(41)) {
+                spectrum_41.accumulate(p, &brushed, Model::Physical, 1.0, row);
+            }
+            black_box(&rows);
+        })
+    });
     let db = Database::embedded();
     let body = |spectrum: bool| {
         serde_json::json!({

@@ -289,7 +289,11 @@ impl SpectralTerms {
             let Some(lobe) = lobe(&pair, roughness, model, n_v) else {
                 continue;
             };
+            // Rows are written before they are read: a fresh buffer's pages
+            // are then faulted in once, not mapped as zeros by a read and
+            // copied on the write.
             if probed == SHARING_PROBE && 4 * reused < SHARING_PROBE {
+                row.fill(0.0);
                 accumulate_fresnel(lobe.cos_chi, &self.fresnel_index, lobe.scale, row);
                 continue;
             }
@@ -309,7 +313,7 @@ impl SpectralTerms {
                 }
             };
             for (slot, f) in row.iter_mut().zip(&rows[k * nl..(k + 1) * nl]) {
-                *slot += lobe.scale * f;
+                *slot = lobe.scale * f;
             }
         }
         reused
