@@ -259,9 +259,10 @@ impl SpectralTerms {
     /// not need": scans repeat ψ′, in the plane of incidence once per
     /// ψ + θ). F is the only factor that depends on λ, and a reused row is
     /// the same numbers F would be recomputed as. When the first
-    /// [`SHARING_PROBE`] pairs reuse less than a quarter of their rows, the
-    /// rest are evaluated directly, so pairs that repeat nothing pay for
-    /// the lookups of the probe only. Returns how many pairs reused a row.
+    /// [`SHARING_PROBE`] nonzero lobes reuse less than a quarter of their
+    /// rows, the rest are evaluated directly, so pairs that repeat nothing
+    /// pay for the lookups of the probe only. The rows of F kept take at
+    /// most as much memory as `out`. Returns how many pairs reused a row.
     ///
     /// # Panics
     /// Under a dispersive varnish (whose lobes differ per wavelength).
