@@ -525,7 +525,18 @@ impl BrdfJob {
     pub fn run(&self, cancel: &AtomicBool) -> Result<BrdfOutput, Cancelled> {
         let mut output = self.compute(cancel)?;
         if self.precision == Precision::Fast {
-            let largest = output.values.iter().copied().fold(0.0, f64::max);
+            // A pass over every value (4·10⁶ at the limit: ~2 ms on one
+            // core), shared across the pool unless the job ran on the
+            // calling thread.
+            let largest = if self.is_small() {
+                output.values.iter().copied().fold(0.0, f64::max)
+            } else {
+                output
+                    .values
+                    .par_iter()
+                    .copied()
+                    .reduce(|| 0.0, f64::max)
+            };
             output.plan.value_type = Some(if fast::float32_keeps_promise(largest) {
                 "float32"
             } else {
