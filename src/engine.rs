@@ -353,8 +353,9 @@ impl BrdfJob {
         Some(Ok(()))
     }
 
-    /// Collimated light at more wavelengths under a constant varnish (or
-    /// none), from [`SHARING_MIN_GEOMETRIES`] geometries: blocks of
+    /// Collimated light at more than [`BATCH_MAX_WAVELENGTHS`] wavelengths
+    /// under no or a constant varnish, from [`SHARING_MIN_GEOMETRIES`]
+    /// geometries (what the batch path leaves to the per-geometry one): blocks of
     /// geometries, each geometry's spectrum vectorised over wavelengths as
     /// in the per-geometry path, with F computed once per facet incidence of
     /// the block and reused by the geometries that repeat it (the same
@@ -531,11 +532,7 @@ impl BrdfJob {
             let largest = if self.is_small() {
                 output.values.iter().copied().fold(0.0, f64::max)
             } else {
-                output
-                    .values
-                    .par_iter()
-                    .copied()
-                    .reduce(|| 0.0, f64::max)
+                output.values.par_iter().copied().reduce(|| 0.0, f64::max)
             };
             output.plan.value_type = Some(if fast::float32_keeps_promise(largest) {
                 "float32"
