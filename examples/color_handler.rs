@@ -1,0 +1,33 @@
+//! The one-geometry `/v1/color` request of BENCHMARKS.md ("HTTP load"),
+//! parsed, validated, evaluated and written as JSON in a plain loop on one
+//! thread (no HTTP, no pool): the handler's cost in process.
+//!
+//! `cargo run --release --example color_handler [requests]`
+
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+
+use glint::api::color::{color_response, Format};
+use glint::api::Limits;
+use glint::spectral::Database;
+
+fn main() {
+    let requests: usize = std::env::args()
+        .nth(1)
+        .map_or(300_000, |n| n.parse().expect("a number of requests"));
+    let db = Database::embedded();
+    let limits = Limits::default();
+    // The body of benches/serve.sh's wrk script.
+    let body = br#"{"material": {"metal": "al"}, "roughness": {"m_parallel": 0.1, "m_perpendicular": 0.2}, "varnish": {"index": 1.5}, "geometry": [{"incidence_deg": 45, "observation_deg": 40}]}"#;
+    let answer = || color_response(body, &db, &limits, Format::Json, &AtomicBool::new(false));
+    // Warm the caches (weights, needed wavelengths, the metal's terms).
+    answer().expect("the request is valid");
+    for _ in 0..3 {
+        let started = Instant::now();
+        for _ in 0..requests {
+            std::hint::black_box(answer().expect("the request is valid"));
+        }
+        let us = started.elapsed().as_secs_f64() / requests as f64 * 1e6;
+        println!("{us:.2} µs per request");
+    }
+}
