@@ -661,17 +661,35 @@ mod tests {
         }
     }
 
-    /// Under a dispersive varnish the batch path (lobes vectorised over the
-    /// geometries, per wavelength) gives the per-geometry path's values.
-    #[test]
-    fn shared_fresnel_equals_the_per_geometry_path_to_the_bit() {
-        use crate::model::{IndexSamples, Varnish, VarnishIndex};
-        let samples = IndexSamples {
+    /// Six wavelengths of a metal-like index: more than the batch path's
+    /// four, so collimated jobs go per geometry (or share F).
+    fn six_wavelengths() -> crate::model::IndexSamples {
+        crate::model::IndexSamples {
             wavelengths_nm: vec![400.0, 500.0, 600.0, 700.0, 800.0, 900.0],
             n: vec![0.4, 0.5, 0.6, 0.7, 0.8, 0.9],
             kappa: vec![4.0, 4.5, 5.0, 5.5, 6.0, 6.5],
-        };
-        let nl = samples.wavelengths_nm.len();
+        }
+    }
+
+    /// `job`'s values by [`SpectralTerms::accumulate`], one geometry at a
+    /// time: the reference the vectorised paths are held to.
+    fn per_geometry_values(job: &BrdfJob) -> Vec<f64> {
+        let nl = job.terms.len();
+        let mut values = vec![0.0; job.geometries.len() * nl];
+        for (g, row) in job.geometries.iter().zip(values.chunks_mut(nl)) {
+            let pair = Pair::in_plane_deg(g.incidence_deg, g.observation_deg, g.azimuth_deg);
+            job.terms
+                .accumulate(&pair, &job.surface.roughness, job.surface.model, 1.0, row);
+        }
+        values
+    }
+
+    /// Sharing F between equal ψ′ gives the per-geometry path's values to
+    /// the bit, below and above the sequential limit, bare and varnished.
+    #[test]
+    fn shared_fresnel_equals_the_per_geometry_path_to_the_bit() {
+        use crate::model::{Varnish, VarnishIndex};
+        let samples = six_wavelengths();
         for varnish in [None, Some(1.5)] {
             // Both below and above the sequential limit (8192 samples).
             for count in [SHARING_MIN_GEOMETRIES - 1, 900, 9000] {
@@ -696,30 +714,23 @@ mod tests {
                         out.plan.fresnel_shared_geometries
                     );
                 }
-                for (g, got) in job.geometries.iter().zip(out.values.chunks(nl)) {
-                    let pair =
-                        Pair::in_plane_deg(g.incidence_deg, g.observation_deg, g.azimuth_deg);
-                    let mut want = vec![0.0; nl];
-                    job.terms.accumulate(
-                        &pair,
-                        &job.surface.roughness,
-                        job.surface.model,
-                        1.0,
-                        &mut want,
+                let want = per_geometry_values(&job);
+                for (i, (a, b)) in out.values.iter().zip(&want).enumerate() {
+                    assert_eq!(
+                        a.to_bits(),
+                        b.to_bits(),
+                        "{varnish:?} value {i}: {a:e} vs {b:e}"
                     );
-                    let same = got
-                        .iter()
-                        .zip(&want)
-                        .all(|(a, b)| a.to_bits() == b.to_bits());
-                    assert!(same, "{varnish:?} {g:?}: {got:?} vs {want:?}");
                 }
             }
         }
     }
 
+    /// Under a dispersive varnish the batch path (lobes vectorised over the
+    /// geometries, per wavelength) gives the per-geometry path's values.
     #[test]
     fn dispersive_batch_equals_the_per_geometry_path() {
-        use crate::model::{IndexSamples, Varnish, VarnishIndex};
+        use crate::model::{Varnish, VarnishIndex};
         let mut job = job(700, Precision::Exact);
         job.surface.varnish = Some(Varnish {
             index: VarnishIndex::Cauchy {
@@ -727,29 +738,19 @@ mod tests {
                 b_um2: 0.01,
             },
         });
-        let samples = IndexSamples {
-            wavelengths_nm: vec![400.0, 500.0, 600.0, 700.0, 800.0, 900.0],
-            n: vec![0.4, 0.5, 0.6, 0.7, 0.8, 0.9],
-            kappa: vec![4.0, 4.5, 5.0, 5.5, 6.0, 6.5],
-        };
-        job.terms = Arc::new(SpectralTerms::new(&samples, job.surface.varnish.as_ref()));
+        job.terms = Arc::new(SpectralTerms::new(
+            &six_wavelengths(),
+            job.surface.varnish.as_ref(),
+        ));
         let out = job.run(&AtomicBool::new(false)).unwrap();
         assert_eq!(out.plan.evaluation, "batch");
         assert_eq!(out.plan.varnish, "dispersive");
-        let nl = samples.wavelengths_nm.len();
-        for (g, got) in job.geometries.iter().zip(out.values.chunks(nl)) {
-            let pair = Pair::in_plane_deg(g.incidence_deg, g.observation_deg, g.azimuth_deg);
-            let mut want = vec![0.0; nl];
-            job.terms.accumulate(
-                &pair,
-                &job.surface.roughness,
-                job.surface.model,
-                1.0,
-                &mut want,
+        let want = per_geometry_values(&job);
+        for (i, (&a, &b)) in out.values.iter().zip(&want).enumerate() {
+            assert!(
+                (a - b).abs() <= 1e-12 * b.abs(),
+                "value {i}: {a:e} vs {b:e}"
             );
-            for (&a, &b) in got.iter().zip(&want) {
-                assert!((a - b).abs() <= 1e-12 * b.abs(), "{g:?}: {a:e} vs {b:e}");
-            }
         }
     }
 
