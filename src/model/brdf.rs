@@ -219,15 +219,21 @@ impl SpectralTerms {
         matches!(self.varnish, VarnishTerms::Dispersive(_))
     }
 
+    /// The one varnish index of every wavelength (`Some(None)` for bare
+    /// metal), or `None` when the varnish disperses.
+    fn constant_varnish(&self) -> Option<Option<f64>> {
+        match self.varnish {
+            VarnishTerms::None => Some(None),
+            VarnishTerms::Constant(n_v) => Some(Some(n_v)),
+            VarnishTerms::Dispersive(_) => None,
+        }
+    }
+
     /// For the batch path: the constant varnish index (`None` for bare metal)
     /// and the per-wavelength relative indices; `None` when the varnish
     /// disperses (refraction then differs per wavelength).
     pub fn batch_parts(&self) -> Option<(Option<f64>, Vec<FresnelIndex>)> {
-        let n_v = match self.varnish {
-            VarnishTerms::None => None,
-            VarnishTerms::Constant(n_v) => Some(n_v),
-            VarnishTerms::Dispersive(_) => return None,
-        };
+        let n_v = self.constant_varnish()?;
         Some((
             n_v,
             (0..self.len())
@@ -273,11 +279,9 @@ impl SpectralTerms {
         model: Model,
         out: &mut [f64],
     ) -> usize {
-        let n_v = match self.varnish {
-            VarnishTerms::None => None,
-            VarnishTerms::Constant(n_v) => Some(n_v),
-            VarnishTerms::Dispersive(_) => panic!("F is shared only under a constant varnish"),
-        };
+        let n_v = self
+            .constant_varnish()
+            .expect("F is shared only under no or a constant varnish");
         let nl = self.len();
         if nl == 0 {
             return 0;
@@ -335,10 +339,7 @@ impl SpectralTerms {
         debug_assert_eq!(out.len(), self.len());
         match &self.varnish {
             VarnishTerms::None | VarnishTerms::Constant(_) => {
-                let n_v = match self.varnish {
-                    VarnishTerms::Constant(n_v) => Some(n_v),
-                    _ => None,
-                };
+                let n_v = self.constant_varnish().flatten();
                 let Some(lobe) = lobe(pair, roughness, model, n_v) else {
                     return false;
                 };
