@@ -14,7 +14,8 @@ start_server() {
 }
 
 # color_lua: writes the wrk script of the one-geometry /v1/color request of
-# BENCHMARKS.md (default grid) to a temporary file and prints its path.
+# BENCHMARKS.md (default grid) to a temporary file and prints its path. The
+# body is glint::bench::COLOR_REQUEST (a unit test holds the two together).
 color_lua() {
   local lua
   lua=$(mktemp)

@@ -9,6 +9,7 @@ use std::time::Instant;
 
 use glint::api::color::{color_response, Format};
 use glint::api::Limits;
+use glint::bench::COLOR_REQUEST;
 use glint::spectral::Database;
 
 fn main() {
@@ -17,8 +18,7 @@ fn main() {
         .map_or(300_000, |n| n.parse().expect("a number of requests"));
     let db = Database::embedded();
     let limits = Limits::default();
-    // The body of benches/serve.sh's wrk script.
-    let body = br#"{"material": {"metal": "al"}, "roughness": {"m_parallel": 0.1, "m_perpendicular": 0.2}, "varnish": {"index": 1.5}, "geometry": [{"incidence_deg": 45, "observation_deg": 40}]}"#;
+    let body = COLOR_REQUEST.as_bytes();
     let answer = || color_response(body, &db, &limits, Format::Json, &AtomicBool::new(false));
     // Warm the caches (weights, needed wavelengths, the metal's terms).
     answer().expect("the request is valid");

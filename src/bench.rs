@@ -190,20 +190,19 @@ pub fn promise_error(fast: &[f64], exact: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The one-geometry `/v1/color` request of `color_default` (also the body
+/// of the HTTP load scripts' wrk request, `benches/serve.sh`).
+pub const COLOR_REQUEST: &str = r#"{"material": {"metal": "al"}, "roughness": {"m_parallel": 0.1, "m_perpendicular": 0.2}, "varnish": {"index": 1.5}, "geometry": [{"incidence_deg": 45, "observation_deg": 40}]}"#;
+
 /// One-geometry `/v1/color` requests per second (parse, validate, evaluate,
 /// colour, JSON; no HTTP), at the default grid, across the pool.
 fn colors_per_s(db: &Database, duration: Duration) -> f64 {
-    let body = json!({
-        "material": {"metal": "al"}, "roughness": {"m_parallel": 0.1, "m_perpendicular": 0.2},
-        "varnish": {"index": 1.5}, "geometry": [{"incidence_deg": 45, "observation_deg": 40}]
-    })
-    .to_string()
-    .into_bytes();
+    let body = COLOR_REQUEST.as_bytes();
     let per_round = 256;
     let limits = Limits::default();
     let rounds = rate(duration, || {
         (0..per_round).into_par_iter().for_each(|_| {
-            let out = color_response(&body, db, &limits, Format::Json, &AtomicBool::new(false));
+            let out = color_response(body, db, &limits, Format::Json, &AtomicBool::new(false));
             std::hint::black_box(out.expect("the bench request is valid"));
         });
     });
@@ -283,5 +282,15 @@ mod tests {
             let h2 = p.h.iter().map(|x| x * x).sum::<f64>();
             assert!(h2 <= 4.0 + 1e-12);
         }
+    }
+
+    #[test]
+    fn the_load_scripts_post_the_bench_request() {
+        let script = include_str!("../benches/serve.sh");
+        let body = format!("wrk.body = '{COLOR_REQUEST}'");
+        assert!(
+            script.contains(&body),
+            "benches/serve.sh posts another body"
+        );
     }
 }

@@ -6,13 +6,12 @@ use std::f64::consts::PI;
 use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, Mutex, OnceLock};
 
-use super::json::{Map, Value};
 use serde::ser::{SerializeStruct, Serializer};
 use serde::Serialize;
 use serde_json::value::RawValue;
 
 use super::error::ApiError;
-use super::json::{choice, in_range, kind, numbers, parse_body, Obj};
+use super::json::{choice, in_range, kind, numbers, parse_body, Map, Obj, Value};
 use super::request::{
     build_job_with, estimated_work, parse_geometry, parse_scene, parse_wavelengths, Limits,
     Material, Scene, SCENE_KEYS,
