@@ -231,19 +231,31 @@ fn fits_of(indices: &[FresnelIndex]) -> Vec<Option<FresnelFit>> {
     fits.into_iter().map(|f| f.flatten()).collect()
 }
 
-/// The pairs of a block of geometries, by the vectorised
-/// [`crate::model::geometry::in_plane_pairs`].
-fn block_pairs(geometries: &[Geometry], pairs: &mut Vec<Pair>) {
-    let n = geometries.len();
-    let mut angles = vec![0.0; 3 * n];
-    let (psi, rest) = angles.split_at_mut(n);
-    let (theta, phi) = rest.split_at_mut(n);
-    for (i, g) in geometries.iter().enumerate() {
-        (psi[i], theta[i], phi[i]) = (g.incidence_deg, g.observation_deg, g.azimuth_deg);
+/// Reusable buffers for the pairs of a block of geometries, so that a block
+/// allocates nothing once its thread has seen one.
+#[derive(Default)]
+struct BlockPairs {
+    angles: Vec<f64>,
+    pairs: Vec<Pair>,
+}
+
+impl BlockPairs {
+    /// The pairs of `geometries`, by the vectorised
+    /// [`crate::model::geometry::in_plane_pairs`].
+    fn of(&mut self, geometries: &[Geometry]) -> &[Pair] {
+        let n = geometries.len();
+        self.angles.clear();
+        self.angles.resize(3 * n, 0.0);
+        let (psi, rest) = self.angles.split_at_mut(n);
+        let (theta, phi) = rest.split_at_mut(n);
+        for (i, g) in geometries.iter().enumerate() {
+            (psi[i], theta[i], phi[i]) = (g.incidence_deg, g.observation_deg, g.azimuth_deg);
+        }
+        self.pairs.clear();
+        self.pairs.resize(n, Pair::in_plane_deg(0.0, 0.0, 0.0));
+        in_plane_pairs(psi, theta, phi, &mut self.pairs);
+        &self.pairs
     }
-    pairs.clear();
-    pairs.resize(n, Pair::in_plane_deg(0.0, 0.0, 0.0));
-    in_plane_pairs(psi, theta, phi, pairs);
 }
 
 const SKIP_RULE: &str = "an integral is replaced by the central ray when the source's angular spread is below a quarter of the lobe width 2·m_min and the BRDF at the source's edges agrees with the central ray to half the tolerance at every wavelength";
@@ -306,17 +318,17 @@ impl BrdfJob {
             return None;
         }
         let (n_v, indices) = self.terms.per_wavelength();
-        let block = |(block, geometries): (&mut [f64], &[Geometry])| {
+        let block = |(scratch, column): &mut (BlockPairs, Vec<f64>),
+                     (block, geometries): (&mut [f64], &[Geometry])| {
             if cancel.load(Ordering::Relaxed) {
                 return;
             }
-            let mut pairs = Vec::new();
-            block_pairs(geometries, &mut pairs);
-            let lobes_at = |j: usize| {
-                batch::lobes(&pairs, &self.surface.roughness, self.surface.model, n_v[j])
-            };
+            let pairs = scratch.of(geometries);
+            let lobes_at =
+                |j: usize| batch::lobes(pairs, &self.surface.roughness, self.surface.model, n_v[j]);
             let shared = (!dispersive).then(|| lobes_at(0));
-            let mut column = vec![0.0; pairs.len()];
+            column.clear();
+            column.resize(pairs.len(), 0.0);
             for (j, index) in indices.iter().enumerate() {
                 let own;
                 let lobes = match &shared {
@@ -327,22 +339,23 @@ impl BrdfJob {
                     }
                 };
                 column.iter_mut().for_each(|v| *v = 0.0);
-                accumulate_fresnel_batch(&lobes.cos_chi, *index, &lobes.scale, &mut column);
+                accumulate_fresnel_batch(&lobes.cos_chi, *index, &lobes.scale, column);
                 for (i, v) in column.iter().enumerate() {
                     block[i * nl + j] = *v;
                 }
             }
         };
         if self.is_small() {
+            let mut scratch = Default::default();
             values
                 .chunks_mut(BATCH_GEOMETRIES * nl)
                 .zip(self.geometries.chunks(BATCH_GEOMETRIES))
-                .for_each(block);
+                .for_each(|b| block(&mut scratch, b));
         } else {
             values
                 .par_chunks_mut(BATCH_GEOMETRIES * nl)
                 .zip(self.geometries.par_chunks(BATCH_GEOMETRIES))
-                .for_each(block);
+                .for_each_init(Default::default, block);
         }
         if cancel.load(Ordering::Relaxed) {
             return Some(Err(Cancelled));
@@ -444,9 +457,7 @@ impl BrdfJob {
         );
         let recomputed = if self.is_small() {
             // On the calling thread: waking the pool would cost more.
-            let mut pairs = Vec::new();
-            block_pairs(&self.geometries, &mut pairs);
-            scene.evaluate(&pairs, values)
+            scene.evaluate(BlockPairs::default().of(&self.geometries), values)
         } else {
             match self.fast_across_pool(&scene, cancel, values) {
                 Some(recomputed) => recomputed,
@@ -486,12 +497,18 @@ impl BrdfJob {
             .zip(upper.par_chunks_mut(fast::BLOCK))
             .zip(self.geometries.par_chunks(fast::BLOCK))
             .map_init(
-                || (Scratch::default(), Vec::new(), FastPairs::default()),
-                |(scratch, pairs, lanes), ((block, upper), geometries)| {
+                || {
+                    (
+                        Scratch::default(),
+                        BlockPairs::default(),
+                        FastPairs::default(),
+                    )
+                },
+                |(scratch, block_pairs, lanes), ((block, upper), geometries)| {
                     if cancel.load(Ordering::Relaxed) {
                         return 0.0;
                     }
-                    block_pairs(geometries, pairs);
+                    let pairs = block_pairs.of(geometries);
                     lanes.clear();
                     scene.extend_lanes(lanes, pairs);
                     let lanes = lanes.slice(0..pairs.len());
