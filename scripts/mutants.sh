@@ -9,6 +9,9 @@
 #
 #   scripts/mutants.sh install                 cargo-mutants, pinned
 #   scripts/mutants.sh run K N [FILE...]       shard K of N (0-based) into mutants.out/shard-K
+#   scripts/mutants.sh rerun K N LIST          shard K of N of the mutants named in LIST,
+#                                              one name a line as `cargo mutants --list`
+#                                              prints it, into mutants.out/rerun-K
 #   scripts/mutants.sh merge                   caught / missed / timeout / unviable per file
 #   scripts/mutants.sh missed                  every missed mutant of every shard
 #
@@ -47,6 +50,23 @@ case "${1:-}" in
       --output "$OUT/shard-$k" --timeout 120 --build-timeout 600 -- --lib \
       || true   # cargo-mutants exits non-zero when a mutant is missed
     ;;
+  rerun)
+    [ $# -eq 4 ] || { echo "usage: $0 rerun K N LIST" >&2; exit 2; }
+    install
+    k=$2 n=$3 list=$4
+    # One exact --re per name (the regex crate's metacharacters escaped), and
+    # --file for each file named, so that only the listed mutants are made.
+    args=()
+    while read -r f; do args+=(--file "$f"); done < <(cut -d: -f1 "$list" | sort -u)
+    while IFS= read -r name; do
+      [ -n "$name" ] || continue
+      args+=(--re "^$(printf '%s' "$name" | sed 's/[][\\.+*?(){}|^$]/\\&/g')\$")
+    done < "$list"
+    mkdir -p "$OUT"
+    cargo mutants --no-shuffle --profile mutants --shard "$k/$n" "${args[@]}" \
+      --output "$OUT/rerun-$k" --timeout 120 --build-timeout 600 -- --lib \
+      || true
+    ;;
   merge)
     printf '%-32s %7s %7s %7s %8s %7s\n' file caught missed timeout unviable total
     cat "$OUT"/shard-*/mutants.out/{caught,missed,timeout,unviable}.txt 2>/dev/null \
@@ -60,7 +80,7 @@ case "${1:-}" in
     cat "$OUT"/shard-*/mutants.out/missed.txt 2>/dev/null | sort -t: -k1,1 -k2,2n
     ;;
   *)
-    sed -n '2,17p' "$0"
+    sed -n '2,20p' "$0"
     exit 2
     ;;
 esac

@@ -15,6 +15,7 @@
 //! * [`parallel`] — blocks of work on the calling thread or across the pool;
 //! * [`color`] — colour from BRDFs: CIE observers and illuminants, the viewing
 //!   of a request and its cache, CIELAB, sRGB, colour differences;
+//! * [`fit`] — bounded least squares, the solver that fits a scene to measurements;
 //! * [`formats`] — output formats besides JSON: CGATS.17, NumPy `.npy`;
 //! * [`api`] — the HTTP shell (axum): request parsing, validation, errors, routes;
 //! * [`cli`] — `glint serve`, `glint eval` and `glint bench` ([`mod@bench`]);
@@ -57,6 +58,7 @@ pub mod cache_stats;
 pub mod cli;
 pub mod color;
 pub mod engine;
+pub mod fit;
 pub mod formats;
 pub mod health;
 pub mod model;

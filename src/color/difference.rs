@@ -13,6 +13,75 @@ pub fn delta_e_2000(lab1: [f64; 3], lab2: [f64; 3]) -> f64 {
     a.difference(b)
 }
 
+/// CIEDE2000 as three weighted components whose squares sum to ΔE₀₀²: the
+/// residuals of a least-squares fit to CIELAB measurements
+/// ([`crate::fit`]), smooth where ΔE₀₀ itself (a norm) is not.
+///
+/// With ΔL′/S_L, ΔC′/S_C and ΔH′/S_H of CIE 142:2001 (G. Sharma, W. Wu, E. N.
+/// Dalal, Color Res. Appl. 30, 21–30 (2005), eqs. 1–22), ΔE₀₀² = l² + c² + h²
+/// + R_T·c·h; the quadratic form in (c, h) factors as (c + R_T h / 2)² +
+/// (1 − R_T²/4) h², and |R_T| ≤ R_C ≤ 2. Signed: lab2 − lab1.
+pub fn delta_e_2000_components(lab1: [f64; 3], lab2: [f64; 3]) -> [f64; 3] {
+    const POW25_7: f64 = 6_103_515_625.0; // 25⁷
+    let chroma = |lab: [f64; 3]| lab[1].hypot(lab[2]);
+    let c_mean = (chroma(lab1) + chroma(lab2)) / 2.0;
+    let c7 = c_mean.powi(7);
+    let g = 0.5 * (1.0 - (c7 / (c7 + POW25_7)).sqrt());
+    // a′ = (1 + G) a; C′ and h′ (degrees in [0, 360), 0 for a neutral).
+    let prime = |lab: [f64; 3]| {
+        let a = (1.0 + g) * lab[1];
+        let c = a.hypot(lab[2]);
+        let h = if c == 0.0 {
+            0.0
+        } else {
+            lab[2].atan2(a).to_degrees().rem_euclid(360.0)
+        };
+        (c, h)
+    };
+    let ((c1, h1), (c2, h2)) = (prime(lab1), prime(lab2));
+    let neutral = c1 * c2 == 0.0;
+    let dh = if neutral {
+        0.0
+    } else if h2 - h1 > 180.0 {
+        h2 - h1 - 360.0
+    } else if h2 - h1 < -180.0 {
+        h2 - h1 + 360.0
+    } else {
+        h2 - h1
+    };
+    let delta_l = lab2[0] - lab1[0];
+    let delta_c = c2 - c1;
+    let delta_h = 2.0 * (c1 * c2).sqrt() * (dh.to_radians() / 2.0).sin();
+    let l_mean = (lab1[0] + lab2[0]) / 2.0;
+    let c_mean = (c1 + c2) / 2.0;
+    let h_mean = if neutral {
+        h1 + h2
+    } else if (h1 - h2).abs() <= 180.0 {
+        (h1 + h2) / 2.0
+    } else if h1 + h2 < 360.0 {
+        (h1 + h2 + 360.0) / 2.0
+    } else {
+        (h1 + h2 - 360.0) / 2.0
+    };
+    let cos_deg = |x: f64| x.to_radians().cos();
+    let t = 1.0 - 0.17 * cos_deg(h_mean - 30.0) + 0.24 * cos_deg(2.0 * h_mean)
+        + 0.32 * cos_deg(3.0 * h_mean + 6.0)
+        - 0.20 * cos_deg(4.0 * h_mean - 63.0);
+    let d_theta = 30.0 * (-((h_mean - 275.0) / 25.0).powi(2)).exp();
+    let c7 = c_mean.powi(7);
+    let r_c = 2.0 * (c7 / (c7 + POW25_7)).sqrt();
+    let s_l = 1.0 + 0.015 * (l_mean - 50.0).powi(2) / (20.0 + (l_mean - 50.0).powi(2)).sqrt();
+    let s_c = 1.0 + 0.045 * c_mean;
+    let s_h = 1.0 + 0.015 * c_mean * t;
+    let r_t = -(2.0 * d_theta).to_radians().sin() * r_c;
+    let (c, h) = (delta_c / s_c, delta_h / s_h);
+    [
+        delta_l / s_l,
+        c + 0.5 * r_t * h,
+        h * (1.0 - 0.25 * r_t * r_t).max(0.0).sqrt(),
+    ]
+}
+
 /// CIE 1976 ΔE*ab, the Euclidean distance in L*a*b*.
 pub fn delta_e_76(lab1: [f64; 3], lab2: [f64; 3]) -> f64 {
     ((lab1[0] - lab2[0]).powi(2) + (lab1[1] - lab2[1]).powi(2) + (lab1[2] - lab2[2]).powi(2)).sqrt()
@@ -92,6 +161,27 @@ mod tests {
                 i + 1
             );
         }
+    }
+
+    /// The components' squares sum to ΔE₀₀² of Sharma's table (printed to
+    /// 4 decimals) and of `palette`'s implementation (written apart from
+    /// them) on all 34 pairs, both ways round; swapping the pair negates
+    /// them.
+    #[test]
+    fn ciede2000_components_square_to_the_difference() {
+        for (i, row) in SHARMA_2005.iter().enumerate() {
+            let (a, b) = ([row[0], row[1], row[2]], [row[3], row[4], row[5]]);
+            let r = delta_e_2000_components(a, b);
+            let de = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
+            assert!((de - row[6]).abs() < 5e-5, "pair {}: {de} vs {}", i + 1, row[6]);
+            assert!((de - delta_e_2000(a, b)).abs() < 1e-10, "pair {}", i + 1);
+            let back = delta_e_2000_components(b, a);
+            for k in 0..3 {
+                assert!((back[k] + r[k]).abs() < 1e-10, "pair {} component {k}", i + 1);
+            }
+        }
+        // A lightness step alone: ΔL′/S_L with S_L = 1 at L̄′ = 50.
+        assert_eq!(delta_e_2000_components([49.0, 0.0, 0.0], [51.0, 0.0, 0.0]), [2.0, 0.0, 0.0]);
     }
 
     #[test]
