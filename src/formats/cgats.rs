@@ -126,6 +126,9 @@ pub fn parse(text: &str) -> Result<ParsedCgats, String> {
     while let Some((n, line)) = lines.next() {
         let t = tokens(line);
         let Some(head) = t.first() else { continue };
+        if head.starts_with('#') {
+            continue; // a comment line
+        }
         match head.as_str() {
             "KEYWORD" => {}
             "NUMBER_OF_FIELDS" => fields_declared = t.get(1).and_then(|v| v.parse::<usize>().ok()),
@@ -366,6 +369,219 @@ fn spectral_keywords(v: &Viewing) -> Vec<(String, String)> {
     ]
 }
 
+/// One measurement read from a multi-angle instrument's CGATS export
+/// ([`read_measurements`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CgatsMeasurement {
+    /// SAMPLE_NAME (or SAMPLE_ID), with the geometry for a wide layout.
+    pub name: String,
+    /// Incidence ψ, degrees from the normal.
+    pub incidence_deg: f64,
+    /// Aspecular angle γ, degrees from the mirror direction towards the light.
+    pub aspecular_deg: f64,
+    /// CIELAB, when the file has LAB_L, LAB_A, LAB_B.
+    pub lab: Option<[f64; 3]>,
+    /// XYZ (Y = 100 for the perfect diffuser), when it has XYZ_X, _Y, _Z.
+    pub xyz: Option<[f64; 3]>,
+    /// (wavelengths in nm, reflectance factors, 1.0 = 100 %), when it has
+    /// SPECTRAL_NM columns.
+    pub spectrum: Option<(Vec<f64>, Vec<f64>)>,
+}
+
+/// What a multi-angle CGATS export says about its colorimetry.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct CgatsViewing {
+    /// ILLUMINATION_NAME (or ILLUMINANT), e.g. "D65".
+    pub illuminant: Option<String>,
+    /// OBSERVER_ANGLE (or OBSERVER), "2" or "10".
+    pub observer: Option<String>,
+}
+
+/// Measurements of a multi-angle instrument from CGATS.17 text, in either
+/// layout such exports use:
+///
+/// * one data set per angle: the geometry in ASPECULAR_DEG (with
+///   INCIDENCE_DEG, 45° when absent), in a GEOMETRY, MEASUREMENT_GEOMETRY
+///   or ANGLE field, or in the SAMPLE_NAME, as X-Rite's notation `45as15`
+///   (`45as-15`, `45asm15`);
+/// * one data set per sample with a column per angle: `LAB_L_45AS15`,
+///   `LAB_L_AS15` (45° incidence), likewise for LAB_A, LAB_B, XYZ_*.
+///
+/// Colour: LAB_L/A/B, XYZ_X/Y/Z and SPECTRAL_NM_λ (or SPECTRAL_NMλ, NMλ),
+/// the spectral values scaled by the SPECTRAL_NORM keyword (100 when absent:
+/// CGATS reflectance is in percent). Glint's own `/v1/multiangle` CGATS
+/// answer reads back with it. Errors name the line, field or data set.
+pub fn read_measurements(text: &str) -> Result<(Vec<CgatsMeasurement>, CgatsViewing), String> {
+    let parsed = parse(text)?;
+    let keyword = |names: &[&str]| {
+        parsed
+            .keywords
+            .iter()
+            .find(|(k, _)| names.iter().any(|n| k.eq_ignore_ascii_case(n)))
+            .map(|(_, v)| v.trim().to_string())
+    };
+    let viewing = CgatsViewing {
+        illuminant: keyword(&["ILLUMINATION_NAME", "ILLUMINANT"]),
+        observer: keyword(&["OBSERVER_ANGLE", "OBSERVER"]),
+    };
+    let norm = match keyword(&["SPECTRAL_NORM"]) {
+        None => 100.0,
+        Some(v) => match v.parse::<f64>() {
+            Ok(n) if n.is_finite() && n > 0.0 => n,
+            _ => return Err(format!("SPECTRAL_NORM \"{v}\" is not a positive number")),
+        },
+    };
+    let field = |name: &str| parsed.fields.iter().position(|f| f.eq_ignore_ascii_case(name));
+    let number = |row: usize, col: usize| -> Result<f64, String> {
+        let cell = &parsed.rows[row][col];
+        cell.parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| {
+                format!(
+                    "data set {}: field {} is \"{cell}\", not a number",
+                    row + 1,
+                    parsed.fields[col]
+                )
+            })
+    };
+    let name_of = |row: usize| -> String {
+        field("SAMPLE_NAME")
+            .or_else(|| field("SAMPLE_ID"))
+            .map_or_else(|| format!("{}", row + 1), |c| parsed.rows[row][c].clone())
+    };
+    let triple = |row: usize, names: [&str; 3], suffix: &str| -> Result<Option<[f64; 3]>, String> {
+        let cols: Vec<Option<usize>> =
+            names.iter().map(|n| field(&format!("{n}{suffix}"))).collect();
+        match cols.iter().filter(|c| c.is_some()).count() {
+            0 => Ok(None),
+            3 => Ok(Some([
+                number(row, cols[0].unwrap())?,
+                number(row, cols[1].unwrap())?,
+                number(row, cols[2].unwrap())?,
+            ])),
+            _ => Err(format!("{}{suffix}: the three fields {} go together", names[0], names.join(", "))),
+        }
+    };
+    let spectral: Vec<(usize, f64)> = parsed
+        .fields
+        .iter()
+        .enumerate()
+        .filter_map(|(c, f)| {
+            let upper = f.to_ascii_uppercase();
+            let nm = upper
+                .strip_prefix("SPECTRAL_NM_")
+                .or_else(|| upper.strip_prefix("SPECTRAL_NM"))
+                .or_else(|| upper.strip_prefix("NM_"))
+                .or_else(|| upper.strip_prefix("NM"))?;
+            nm.parse::<f64>().ok().filter(|l| l.is_finite()).map(|l| (c, l))
+        })
+        .collect();
+    if spectral.windows(2).any(|w| w[1].1 <= w[0].1) {
+        return Err("the SPECTRAL_NM fields must be in ascending wavelength".into());
+    }
+    let spectrum = |row: usize| -> Result<Option<(Vec<f64>, Vec<f64>)>, String> {
+        if spectral.is_empty() {
+            return Ok(None);
+        }
+        let values = spectral
+            .iter()
+            .map(|&(c, _)| number(row, c).map(|v| v / norm))
+            .collect::<Result<Vec<f64>, String>>()?;
+        Ok(Some((spectral.iter().map(|s| s.1).collect(), values)))
+    };
+    const LAB: [&str; 3] = ["LAB_L", "LAB_A", "LAB_B"];
+    const XYZ: [&str; 3] = ["XYZ_X", "XYZ_Y", "XYZ_Z"];
+    let mut out = Vec::new();
+    // The wide layout: one column group per geometry suffix.
+    let mut suffixes: Vec<(String, (f64, f64))> = Vec::new();
+    for f in &parsed.fields {
+        let upper = f.to_ascii_uppercase();
+        for prefix in LAB.iter().chain(&XYZ) {
+            if let Some(rest) = upper.strip_prefix(&format!("{prefix}_")) {
+                if let Some(g) = geometry_name(rest) {
+                    let suffix = format!("_{rest}");
+                    if !suffixes.iter().any(|(s, _)| *s == suffix) {
+                        suffixes.push((suffix, g));
+                    }
+                }
+            }
+        }
+    }
+    if !suffixes.is_empty() {
+        for row in 0..parsed.rows.len() {
+            for (suffix, (incidence, aspecular)) in &suffixes {
+                let (lab, xyz) = (triple(row, LAB, suffix)?, triple(row, XYZ, suffix)?);
+                out.push(CgatsMeasurement {
+                    name: format!("{} {}as{}", name_of(row), incidence, aspecular),
+                    incidence_deg: *incidence,
+                    aspecular_deg: *aspecular,
+                    lab,
+                    xyz,
+                    spectrum: None,
+                });
+            }
+        }
+        return Ok((out, viewing));
+    }
+    let named = ["GEOMETRY", "MEASUREMENT_GEOMETRY", "ANGLE"]
+        .iter()
+        .find_map(|n| field(n));
+    for row in 0..parsed.rows.len() {
+        let (incidence, aspecular) = if let Some(c) = field("ASPECULAR_DEG") {
+            let incidence = match field("INCIDENCE_DEG") {
+                Some(i) => number(row, i)?,
+                None => 45.0,
+            };
+            (incidence, number(row, c)?)
+        } else {
+            let text = match named {
+                Some(c) => parsed.rows[row][c].clone(),
+                None => name_of(row),
+            };
+            text.split_whitespace()
+                .find_map(geometry_name)
+                .ok_or_else(|| format!(
+                    "data set {}: no geometry — expected an ASPECULAR_DEG field, a GEOMETRY field or a sample name with the angle as 45as15 (\"{text}\")",
+                    row + 1
+                ))?
+        };
+        let m = CgatsMeasurement {
+            name: name_of(row),
+            incidence_deg: incidence,
+            aspecular_deg: aspecular,
+            lab: triple(row, LAB, "")?,
+            xyz: triple(row, XYZ, "")?,
+            spectrum: spectrum(row)?,
+        };
+        if m.lab.is_none() && m.xyz.is_none() && m.spectrum.is_none() {
+            return Err(format!(
+                "data set {}: no colour — expected LAB_L/A/B, XYZ_X/Y/Z or SPECTRAL_NM fields",
+                row + 1
+            ));
+        }
+        out.push(m);
+    }
+    Ok((out, viewing))
+}
+
+/// (incidence, aspecular) of X-Rite's geometry notation: `45as15`,
+/// `45as-15`, `45asm15` (m for minus), `as15` (45° incidence); any case.
+fn geometry_name(text: &str) -> Option<(f64, f64)> {
+    let lower = text.to_ascii_lowercase();
+    let (incidence, aspecular) = lower.split_once("as")?;
+    let incidence = if incidence.is_empty() {
+        45.0
+    } else {
+        incidence.parse::<f64>().ok()?
+    };
+    let aspecular = match aspecular.strip_prefix('m') {
+        Some(rest) => -rest.parse::<f64>().ok()?,
+        None => aspecular.parse::<f64>().ok()?,
+    };
+    (incidence.is_finite() && aspecular.is_finite()).then_some((incidence, aspecular))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -401,6 +617,51 @@ mod tests {
             ("ILLUMINATION_NAME".into(), "D50".into())
         );
         assert!(parse(&text.replace("NUMBER_OF_SETS 2", "NUMBER_OF_SETS 3")).is_err());
+    }
+
+    /// An export in the layout of a multi-angle instrument's (one data set
+    /// per angle, the geometry in the sample name, CRLF line ends, a
+    /// comment), its values read back as written.
+    #[test]
+    fn reads_a_multi_angle_export() {
+        let text = "CGATS.17\r\n# exported by the instrument's software\r\nORIGINATOR \"MA-T12\"\r\nKEYWORD \"ILLUMINATION_NAME\"\r\nILLUMINATION_NAME \"D65\"\r\nKEYWORD \"OBSERVER_ANGLE\"\r\nOBSERVER_ANGLE \"10\"\r\nNUMBER_OF_FIELDS 5\r\nBEGIN_DATA_FORMAT\r\nSAMPLE_ID SAMPLE_NAME LAB_L LAB_A LAB_B\r\nEND_DATA_FORMAT\r\nNUMBER_OF_SETS 3\r\nBEGIN_DATA\r\n1 \"Gold 45as-15\" 120.5 8.25 40.0\r\n2 \"Gold 45as15\" 95.0 7.5 35.25\r\n3 \"Gold 45as110\" 20.0 1.0 4.5\r\nEND_DATA\r\n";
+        let (m, viewing) = read_measurements(text).unwrap();
+        assert_eq!(viewing.illuminant.as_deref(), Some("D65"));
+        assert_eq!(viewing.observer.as_deref(), Some("10"));
+        assert_eq!(m.len(), 3);
+        assert_eq!((m[0].incidence_deg, m[0].aspecular_deg), (45.0, -15.0));
+        assert_eq!((m[2].incidence_deg, m[2].aspecular_deg), (45.0, 110.0));
+        assert_eq!(m[1].lab, Some([95.0, 7.5, 35.25]));
+        assert_eq!(m[1].xyz, None);
+        assert_eq!(m[0].name, "Gold 45as-15");
+    }
+
+    /// The wide layout: one data set per sample, a column group per angle.
+    #[test]
+    fn reads_the_wide_layout() {
+        let text = "CGATS.17\nNUMBER_OF_FIELDS 7\nBEGIN_DATA_FORMAT\nSAMPLE_NAME LAB_L_45AS15 LAB_A_45AS15 LAB_B_45AS15 LAB_L_45ASM15 LAB_A_45ASM15 LAB_B_45ASM15\nEND_DATA_FORMAT\nNUMBER_OF_SETS 1\nBEGIN_DATA\n\"Silver\" 90 0.5 -1 130 0.25 -2\nEND_DATA\n";
+        let (m, _) = read_measurements(text).unwrap();
+        assert_eq!(m.len(), 2);
+        assert_eq!((m[0].aspecular_deg, m[0].lab), (15.0, Some([90.0, 0.5, -1.0])));
+        assert_eq!((m[1].aspecular_deg, m[1].lab), (-15.0, Some([130.0, 0.25, -2.0])));
+    }
+
+    /// Spectra in percent (the default) or by SPECTRAL_NORM, and the errors
+    /// that name what is missing.
+    #[test]
+    fn spectra_and_errors() {
+        let text = "CGATS.17\nNUMBER_OF_FIELDS 5\nBEGIN_DATA_FORMAT\nSAMPLE_ID ASPECULAR_DEG SPECTRAL_NM_400 SPECTRAL_NM_410 SPECTRAL_NM_420\nEND_DATA_FORMAT\nNUMBER_OF_SETS 1\nBEGIN_DATA\n1 25 50 150 20\nEND_DATA\n";
+        let (m, _) = read_measurements(text).unwrap();
+        assert_eq!(m[0].spectrum, Some((vec![400.0, 410.0, 420.0], vec![0.5, 1.5, 0.2])));
+        let normed = text.replace("NUMBER_OF_FIELDS", "SPECTRAL_NORM \"1\"\nNUMBER_OF_FIELDS");
+        assert_eq!(read_measurements(&normed).unwrap().0[0].spectrum.as_ref().unwrap().1, [50.0, 150.0, 20.0]);
+        let no_geometry = text.replace("ASPECULAR_DEG", "OTHER");
+        assert!(read_measurements(&no_geometry).unwrap_err().contains("no geometry"));
+        let bad = text.replace("1 25 50", "1 25 abc");
+        assert!(read_measurements(&bad).unwrap_err().contains("SPECTRAL_NM_400"));
+        assert_eq!(geometry_name("45asm15"), Some((45.0, -15.0)));
+        assert_eq!(geometry_name("as110"), Some((45.0, 110.0)));
+        assert_eq!(geometry_name("45x15"), None);
     }
 
     #[test]
