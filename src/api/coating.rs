@@ -55,6 +55,17 @@ impl Coating {
         }
     }
 
+    /// This coating with one more layer of optical depth `tau`, reported as
+    /// `field` when a wavelength falls outside its table.
+    pub fn with_layer(&self, field: &str, tau: Spectrum) -> Coating {
+        let mut out = self.clone();
+        out.layers.push(Given {
+            field: field.to_string(),
+            spectrum: tau,
+        });
+        out
+    }
+
     /// The print's ink names, in printing order (none without a print).
     pub fn ink_names(&self) -> Vec<&str> {
         self.print

@@ -21,6 +21,7 @@ pub mod color;
 pub mod compute;
 pub mod difference;
 pub mod error;
+pub mod fit;
 pub mod jobs;
 pub mod json;
 pub mod limits;
@@ -223,7 +224,7 @@ where
 /// Every route the service answers, as (method, path template). The router
 /// is built from this table, so it is also the list the OpenAPI document is
 /// checked against.
-pub const ROUTES: [(&str, &str); 17] = [
+pub const ROUTES: [(&str, &str); 18] = [
     ("GET", "/"),
     ("GET", "/page.js"),
     ("GET", "/page.css"),
@@ -238,6 +239,7 @@ pub const ROUTES: [(&str, &str); 17] = [
     ("POST", "/v1/multiangle"),
     ("POST", "/v1/difference"),
     ("POST", "/v1/render"),
+    ("POST", "/v1/fit"),
     ("GET", "/v1/jobs/{id}"),
     ("DELETE", "/v1/jobs/{id}"),
     ("GET", "/v1/jobs/{id}/result"),
@@ -260,6 +262,7 @@ fn handler(method: &str, path: &str, state: &AppState) -> MethodRouter {
         ("POST", "/v1/multiangle") => post_service(Endpoint::new(state, multiangle)),
         ("POST", "/v1/difference") => post_service(Endpoint::new(state, difference)),
         ("POST", "/v1/render") => post_service(Endpoint::new(state, render)),
+        ("POST", "/v1/fit") => post_service(Endpoint::new(state, fit_route)),
         ("GET", "/v1/jobs/{id}") => get_service(Endpoint::new(state, jobs::status)),
         ("DELETE", "/v1/jobs/{id}") => delete_service(Endpoint::new(state, jobs::delete)),
         ("GET", "/v1/jobs/{id}/result") => get_service(Endpoint::new(state, jobs::result)),
@@ -705,6 +708,45 @@ async fn render(state: AppState, request: Request) -> Result<Response, ApiError>
         headers.insert(HeaderName::from_static("x-glint-plan"), plan);
     }
     Ok(response)
+}
+
+/// `POST /v1/fit`: a JSON request, or a CGATS (`application/x-cgats`) or
+/// CxF3 (`application/xml`, `text/xml`) document of measurements with the
+/// rest of the request in `?request=`.
+async fn fit_route(state: AppState, request: Request) -> Result<Response, ApiError> {
+    let (parts, body) = request.into_parts();
+    let media = parts
+        .headers
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .map(|v| {
+            v.split(';')
+                .next()
+                .unwrap_or("")
+                .trim()
+                .to_ascii_lowercase()
+        });
+    let document = match media.as_deref() {
+        Some("application/x-cgats") => Some("cgats"),
+        Some("application/xml" | "text/xml") => Some("cxf"),
+        _ => None,
+    };
+    let query = parts.uri.query().map(str::to_string);
+    let bytes = body_of(&state, &parts.headers, body).await?;
+    let limit_s = state.limits.timeout_s;
+    let out = compute(state, Lane::Heavy, "/v1/fit", limit_s, move |s, cancel| {
+        let body = match document {
+            Some(format) => fit::FitBody::Document {
+                format,
+                text: &bytes,
+                query: query.as_deref(),
+            },
+            None => fit::FitBody::Json(&bytes),
+        };
+        fit::fit_response(body, &s.db, &s.limits, &s.colors, &s.fits, cancel)
+    })
+    .await?;
+    Ok(formatted(out, color::Format::Json))
 }
 
 #[cfg(test)]

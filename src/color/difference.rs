@@ -18,9 +18,10 @@ pub fn delta_e_2000(lab1: [f64; 3], lab2: [f64; 3]) -> f64 {
 /// ([`crate::fit`]), smooth where ΔE₀₀ itself (a norm) is not.
 ///
 /// With ΔL′/S_L, ΔC′/S_C and ΔH′/S_H of CIE 142:2001 (G. Sharma, W. Wu, E. N.
-/// Dalal, Color Res. Appl. 30, 21–30 (2005), eqs. 1–22), ΔE₀₀² = l² + c² + h²
-/// + R_T·c·h; the quadratic form in (c, h) factors as (c + R_T h / 2)² +
-/// (1 − R_T²/4) h², and |R_T| ≤ R_C ≤ 2. Signed: lab2 − lab1.
+/// Dalal, Color Res. Appl. 30, 21–30 (2005), eqs. 1–22), ΔE₀₀² =
+/// l² + c² + h² + R_T·c·h; the quadratic form in (c, h) factors as
+/// (c + R_T h / 2)² + (1 − R_T²/4) h², and |R_T| ≤ R_C ≤ 2. Signed:
+/// lab2 − lab1.
 pub fn delta_e_2000_components(lab1: [f64; 3], lab2: [f64; 3]) -> [f64; 3] {
     const POW25_7: f64 = 6_103_515_625.0; // 25⁷
     let chroma = |lab: [f64; 3]| lab[1].hypot(lab[2]);
@@ -64,7 +65,8 @@ pub fn delta_e_2000_components(lab1: [f64; 3], lab2: [f64; 3]) -> [f64; 3] {
         (h1 + h2 - 360.0) / 2.0
     };
     let cos_deg = |x: f64| x.to_radians().cos();
-    let t = 1.0 - 0.17 * cos_deg(h_mean - 30.0) + 0.24 * cos_deg(2.0 * h_mean)
+    let t = 1.0 - 0.17 * cos_deg(h_mean - 30.0)
+        + 0.24 * cos_deg(2.0 * h_mean)
         + 0.32 * cos_deg(3.0 * h_mean + 6.0)
         - 0.20 * cos_deg(4.0 * h_mean - 63.0);
     let d_theta = 30.0 * (-((h_mean - 275.0) / 25.0).powi(2)).exp();
@@ -173,15 +175,27 @@ mod tests {
             let (a, b) = ([row[0], row[1], row[2]], [row[3], row[4], row[5]]);
             let r = delta_e_2000_components(a, b);
             let de = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
-            assert!((de - row[6]).abs() < 5e-5, "pair {}: {de} vs {}", i + 1, row[6]);
+            assert!(
+                (de - row[6]).abs() < 5e-5,
+                "pair {}: {de} vs {}",
+                i + 1,
+                row[6]
+            );
             assert!((de - delta_e_2000(a, b)).abs() < 1e-10, "pair {}", i + 1);
             let back = delta_e_2000_components(b, a);
             for k in 0..3 {
-                assert!((back[k] + r[k]).abs() < 1e-10, "pair {} component {k}", i + 1);
+                assert!(
+                    (back[k] + r[k]).abs() < 1e-10,
+                    "pair {} component {k}",
+                    i + 1
+                );
             }
         }
         // A lightness step alone: ΔL′/S_L with S_L = 1 at L̄′ = 50.
-        assert_eq!(delta_e_2000_components([49.0, 0.0, 0.0], [51.0, 0.0, 0.0]), [2.0, 0.0, 0.0]);
+        assert_eq!(
+            delta_e_2000_components([49.0, 0.0, 0.0], [51.0, 0.0, 0.0]),
+            [2.0, 0.0, 0.0]
+        );
     }
 
     #[test]

@@ -28,6 +28,10 @@ pub const STEP_U: f64 = 1e-4;
 const AT_BOUND_U: f64 = 12.0;
 /// Relative singular value below which JᵀJ is taken as singular.
 const SINGULAR: f64 = 1e-10;
+/// RMS residual below which a fit is exact: the minimiser is told the
+/// residuals are zero, where its relative tests would otherwise chase
+/// rounding until the budget runs out.
+pub const EXACT_RMS: f64 = 1e-9;
 
 /// One free parameter: where it starts and the interval it must stay in.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -91,12 +95,15 @@ pub struct Solution {
     pub termination: Termination,
 }
 
+/// The residual function r(x): m values, or the caller's error.
+pub type Residuals<'a, E> = dyn Fn(&[f64]) -> Result<Vec<f64>, E> + 'a;
+
 /// The problem as `levenberg-marquardt` sees it: u, the residual function
 /// and the first error it returned (which stops the minimiser).
 struct Problem<'a, E> {
     parameters: &'a [Parameter],
     u: DVector<f64>,
-    residuals: &'a dyn Fn(&[f64]) -> Result<Vec<f64>, E>,
+    residuals: &'a Residuals<'a, E>,
     error: RefCell<Option<E>>,
     evaluations: Cell<usize>,
     iterations: Cell<usize>,
@@ -105,7 +112,11 @@ struct Problem<'a, E> {
 
 impl<E> Problem<'_, E> {
     fn x_of(&self, u: &DVector<f64>) -> Vec<f64> {
-        self.parameters.iter().zip(u.iter()).map(|(p, &u)| p.x(u)).collect()
+        self.parameters
+            .iter()
+            .zip(u.iter())
+            .map(|(p, &u)| p.x(u))
+            .collect()
     }
 
     /// r(x(u)), or `None` after storing the caller's error, or when r is
@@ -155,7 +166,11 @@ impl<E> LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_, E> {
     }
 
     fn residuals(&self) -> Option<DVector<f64>> {
-        self.eval(&self.u)
+        let r = self.eval(&self.u)?;
+        if r.norm_squared() <= EXACT_RMS * EXACT_RMS * self.m as f64 {
+            return Some(DVector::zeros(self.m));
+        }
+        Some(r)
     }
 
     fn jacobian(&self) -> Option<DMatrix<f64>> {
@@ -174,7 +189,7 @@ pub fn solve<E>(
     parameters: &[Parameter],
     start: &[f64],
     m: usize,
-    residuals: &dyn Fn(&[f64]) -> Result<Vec<f64>, E>,
+    residuals: &Residuals<'_, E>,
     max_evaluations: usize,
 ) -> Result<Solution, E> {
     assert_eq!(parameters.len(), start.len(), "one start per parameter");
@@ -264,7 +279,7 @@ fn uncertainties(
     let jtj = j.transpose() * &j;
     let svd = jtj.clone().svd(false, false);
     let largest = svd.singular_values.max();
-    if !(largest > 0.0) || svd.singular_values.min() < SINGULAR * largest {
+    if largest.is_nan() || largest <= 0.0 || svd.singular_values.min() < SINGULAR * largest {
         return out;
     }
     let Some(inverse) = jtj.try_inverse() else {
@@ -280,7 +295,10 @@ fn uncertainties(
 
 fn termination(t: &TerminationReason) -> Termination {
     let (converged, reason) = match t {
-        TerminationReason::ResidualsZero => (true, "the residuals are zero".to_string()),
+        TerminationReason::ResidualsZero => (
+            true,
+            format!("the fit is exact: the RMS residual is below {EXACT_RMS:e}"),
+        ),
         TerminationReason::Orthogonal => (
             true,
             "the residuals are orthogonal to the Jacobian's columns (gradient below 1e-12)".into(),
@@ -319,22 +337,40 @@ mod tests {
     fn a_straight_line_and_its_standard_errors() {
         let t = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0];
         let noise = [0.1, -0.2, 0.05, 0.15, -0.1, 0.0];
-        let y: Vec<f64> = t.iter().zip(noise).map(|(t, e)| 1.0 + 0.5 * t + e).collect();
+        let y: Vec<f64> = t
+            .iter()
+            .zip(noise)
+            .map(|(t, e)| 1.0 + 0.5 * t + e)
+            .collect();
         let residuals = |x: &[f64]| -> Result<Vec<f64>, ()> {
             Ok(t.iter().zip(&y).map(|(t, y)| x[0] + x[1] * t - y).collect())
         };
-        let bounds = [Parameter { lo: -10.0, hi: 10.0 }, Parameter { lo: -5.0, hi: 5.0 }];
+        let bounds = [
+            Parameter {
+                lo: -10.0,
+                hi: 10.0,
+            },
+            Parameter { lo: -5.0, hi: 5.0 },
+        ];
         let s = solve(&bounds, &[0.0, 0.0], 6, &residuals, 2000).unwrap();
         let n = t.len() as f64;
         let t_mean = t.iter().sum::<f64>() / n;
         let y_mean = y.iter().sum::<f64>() / n;
         let sxx: f64 = t.iter().map(|t| (t - t_mean).powi(2)).sum();
-        let sxy: f64 = t.iter().zip(&y).map(|(t, y)| (t - t_mean) * (y - y_mean)).sum();
+        let sxy: f64 = t
+            .iter()
+            .zip(&y)
+            .map(|(t, y)| (t - t_mean) * (y - y_mean))
+            .sum();
         let b = sxy / sxx;
         let a = y_mean - b * t_mean;
         let sse: f64 = t.iter().zip(&y).map(|(t, y)| (y - a - b * t).powi(2)).sum();
         let s2 = sse / (n - 2.0);
-        assert!((s.x[0] - a).abs() < 1e-7 && (s.x[1] - b).abs() < 1e-7, "{:?}", s.x);
+        assert!(
+            (s.x[0] - a).abs() < 1e-7 && (s.x[1] - b).abs() < 1e-7,
+            "{:?}",
+            s.x
+        );
         assert!((s.sum_of_squares - sse).abs() < 1e-10);
         let ua = (s2 * (1.0 / n + t_mean * t_mean / sxx)).sqrt();
         let ub = (s2 / sxx).sqrt();
@@ -348,7 +384,10 @@ mod tests {
     #[test]
     fn a_bound_holds_and_is_reported() {
         let residuals = |x: &[f64]| -> Result<Vec<f64>, ()> { Ok(vec![x[0] - 3.0, x[1] - 0.25]) };
-        let bounds = [Parameter { lo: 0.0, hi: 1.0 }, Parameter { lo: 0.0, hi: 1.0 }];
+        let bounds = [
+            Parameter { lo: 0.0, hi: 1.0 },
+            Parameter { lo: 0.0, hi: 1.0 },
+        ];
         let s = solve(&bounds, &[0.5, 0.5], 2, &residuals, 5000).unwrap();
         assert!(s.x[0] <= 1.0 && s.x[0] > 1.0 - 1e-4, "{}", s.x[0]);
         assert!((s.x[1] - 0.25).abs() < 1e-8);
@@ -360,11 +399,19 @@ mod tests {
     /// minimiser must follow to (1, 1).
     #[test]
     fn rosenbrock_converges() {
-        let residuals =
-            |x: &[f64]| -> Result<Vec<f64>, ()> { Ok(vec![10.0 * (x[1] - x[0] * x[0]), 1.0 - x[0]]) };
-        let bounds = [Parameter { lo: -3.0, hi: 3.0 }, Parameter { lo: -3.0, hi: 3.0 }];
+        let residuals = |x: &[f64]| -> Result<Vec<f64>, ()> {
+            Ok(vec![10.0 * (x[1] - x[0] * x[0]), 1.0 - x[0]])
+        };
+        let bounds = [
+            Parameter { lo: -3.0, hi: 3.0 },
+            Parameter { lo: -3.0, hi: 3.0 },
+        ];
         let s = solve(&bounds, &[-1.2, 1.0], 2, &residuals, 20_000).unwrap();
-        assert!((s.x[0] - 1.0).abs() < 1e-6 && (s.x[1] - 1.0).abs() < 1e-6, "{:?}", s.x);
+        assert!(
+            (s.x[0] - 1.0).abs() < 1e-6 && (s.x[1] - 1.0).abs() < 1e-6,
+            "{:?}",
+            s.x
+        );
     }
 
     /// The caller's error stops the fit and comes back unchanged; a budget
@@ -379,10 +426,17 @@ mod tests {
             }
         };
         let bounds = [Parameter { lo: 0.0, hi: 1.0 }];
-        assert_eq!(solve(&bounds, &[0.5], 1, &failing, 1000).unwrap_err(), "cancelled");
-        let slow =
-            |x: &[f64]| -> Result<Vec<f64>, ()> { Ok(vec![10.0 * (x[1] - x[0] * x[0]), 1.0 - x[0]]) };
-        let wide = [Parameter { lo: -3.0, hi: 3.0 }, Parameter { lo: -3.0, hi: 3.0 }];
+        assert_eq!(
+            solve(&bounds, &[0.5], 1, &failing, 1000).unwrap_err(),
+            "cancelled"
+        );
+        let slow = |x: &[f64]| -> Result<Vec<f64>, ()> {
+            Ok(vec![10.0 * (x[1] - x[0] * x[0]), 1.0 - x[0]])
+        };
+        let wide = [
+            Parameter { lo: -3.0, hi: 3.0 },
+            Parameter { lo: -3.0, hi: 3.0 },
+        ];
         let s = solve(&wide, &[-1.2, 1.0], 2, &slow, 6).unwrap();
         assert!(!s.termination.converged, "{:?}", s.termination);
         // max(6, 3·5) + 2·2 + 1.
@@ -394,9 +448,16 @@ mod tests {
     #[test]
     fn an_undetermined_pair_has_no_uncertainty() {
         let residuals = |x: &[f64]| -> Result<Vec<f64>, ()> {
-            Ok(vec![x[0] + x[1] - 1.0, x[0] + x[1] - 1.2, x[0] + x[1] - 0.9])
+            Ok(vec![
+                x[0] + x[1] - 1.0,
+                x[0] + x[1] - 1.2,
+                x[0] + x[1] - 0.9,
+            ])
         };
-        let bounds = [Parameter { lo: -5.0, hi: 5.0 }, Parameter { lo: -5.0, hi: 5.0 }];
+        let bounds = [
+            Parameter { lo: -5.0, hi: 5.0 },
+            Parameter { lo: -5.0, hi: 5.0 },
+        ];
         let s = solve(&bounds, &[0.0, 0.0], 3, &residuals, 2000).unwrap();
         assert!((s.x[0] + s.x[1] - 31.0 / 30.0).abs() < 1e-7);
         assert_eq!(s.uncertainty, vec![None, None]);

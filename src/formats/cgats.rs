@@ -369,6 +369,9 @@ fn spectral_keywords(v: &Viewing) -> Vec<(String, String)> {
     ]
 }
 
+/// (wavelengths in nm, values) of a spectrum.
+pub type Samples = (Vec<f64>, Vec<f64>);
+
 /// One measurement read from a multi-angle instrument's CGATS export
 /// ([`read_measurements`]).
 #[derive(Debug, Clone, PartialEq)]
@@ -385,7 +388,7 @@ pub struct CgatsMeasurement {
     pub xyz: Option<[f64; 3]>,
     /// (wavelengths in nm, reflectance factors, 1.0 = 100 %), when it has
     /// SPECTRAL_NM columns.
-    pub spectrum: Option<(Vec<f64>, Vec<f64>)>,
+    pub spectrum: Option<Samples>,
 }
 
 /// What a multi-angle CGATS export says about its colorimetry.
@@ -431,7 +434,12 @@ pub fn read_measurements(text: &str) -> Result<(Vec<CgatsMeasurement>, CgatsView
             _ => return Err(format!("SPECTRAL_NORM \"{v}\" is not a positive number")),
         },
     };
-    let field = |name: &str| parsed.fields.iter().position(|f| f.eq_ignore_ascii_case(name));
+    let field = |name: &str| {
+        parsed
+            .fields
+            .iter()
+            .position(|f| f.eq_ignore_ascii_case(name))
+    };
     let number = |row: usize, col: usize| -> Result<f64, String> {
         let cell = &parsed.rows[row][col];
         cell.parse::<f64>()
@@ -451,8 +459,10 @@ pub fn read_measurements(text: &str) -> Result<(Vec<CgatsMeasurement>, CgatsView
             .map_or_else(|| format!("{}", row + 1), |c| parsed.rows[row][c].clone())
     };
     let triple = |row: usize, names: [&str; 3], suffix: &str| -> Result<Option<[f64; 3]>, String> {
-        let cols: Vec<Option<usize>> =
-            names.iter().map(|n| field(&format!("{n}{suffix}"))).collect();
+        let cols: Vec<Option<usize>> = names
+            .iter()
+            .map(|n| field(&format!("{n}{suffix}")))
+            .collect();
         match cols.iter().filter(|c| c.is_some()).count() {
             0 => Ok(None),
             3 => Ok(Some([
@@ -460,7 +470,11 @@ pub fn read_measurements(text: &str) -> Result<(Vec<CgatsMeasurement>, CgatsView
                 number(row, cols[1].unwrap())?,
                 number(row, cols[2].unwrap())?,
             ])),
-            _ => Err(format!("{}{suffix}: the three fields {} go together", names[0], names.join(", "))),
+            _ => Err(format!(
+                "{}{suffix}: the three fields {} go together",
+                names[0],
+                names.join(", ")
+            )),
         }
     };
     let spectral: Vec<(usize, f64)> = parsed
@@ -474,13 +488,16 @@ pub fn read_measurements(text: &str) -> Result<(Vec<CgatsMeasurement>, CgatsView
                 .or_else(|| upper.strip_prefix("SPECTRAL_NM"))
                 .or_else(|| upper.strip_prefix("NM_"))
                 .or_else(|| upper.strip_prefix("NM"))?;
-            nm.parse::<f64>().ok().filter(|l| l.is_finite()).map(|l| (c, l))
+            nm.parse::<f64>()
+                .ok()
+                .filter(|l| l.is_finite())
+                .map(|l| (c, l))
         })
         .collect();
     if spectral.windows(2).any(|w| w[1].1 <= w[0].1) {
         return Err("the SPECTRAL_NM fields must be in ascending wavelength".into());
     }
-    let spectrum = |row: usize| -> Result<Option<(Vec<f64>, Vec<f64>)>, String> {
+    let spectrum = |row: usize| -> Result<Option<Samples>, String> {
         if spectral.is_empty() {
             return Ok(None);
         }
@@ -642,8 +659,14 @@ mod tests {
         let text = "CGATS.17\nNUMBER_OF_FIELDS 7\nBEGIN_DATA_FORMAT\nSAMPLE_NAME LAB_L_45AS15 LAB_A_45AS15 LAB_B_45AS15 LAB_L_45ASM15 LAB_A_45ASM15 LAB_B_45ASM15\nEND_DATA_FORMAT\nNUMBER_OF_SETS 1\nBEGIN_DATA\n\"Silver\" 90 0.5 -1 130 0.25 -2\nEND_DATA\n";
         let (m, _) = read_measurements(text).unwrap();
         assert_eq!(m.len(), 2);
-        assert_eq!((m[0].aspecular_deg, m[0].lab), (15.0, Some([90.0, 0.5, -1.0])));
-        assert_eq!((m[1].aspecular_deg, m[1].lab), (-15.0, Some([130.0, 0.25, -2.0])));
+        assert_eq!(
+            (m[0].aspecular_deg, m[0].lab),
+            (15.0, Some([90.0, 0.5, -1.0]))
+        );
+        assert_eq!(
+            (m[1].aspecular_deg, m[1].lab),
+            (-15.0, Some([130.0, 0.25, -2.0]))
+        );
     }
 
     /// Spectra in percent (the default) or by SPECTRAL_NORM, and the errors
@@ -652,13 +675,27 @@ mod tests {
     fn spectra_and_errors() {
         let text = "CGATS.17\nNUMBER_OF_FIELDS 5\nBEGIN_DATA_FORMAT\nSAMPLE_ID ASPECULAR_DEG SPECTRAL_NM_400 SPECTRAL_NM_410 SPECTRAL_NM_420\nEND_DATA_FORMAT\nNUMBER_OF_SETS 1\nBEGIN_DATA\n1 25 50 150 20\nEND_DATA\n";
         let (m, _) = read_measurements(text).unwrap();
-        assert_eq!(m[0].spectrum, Some((vec![400.0, 410.0, 420.0], vec![0.5, 1.5, 0.2])));
+        assert_eq!(
+            m[0].spectrum,
+            Some((vec![400.0, 410.0, 420.0], vec![0.5, 1.5, 0.2]))
+        );
         let normed = text.replace("NUMBER_OF_FIELDS", "SPECTRAL_NORM \"1\"\nNUMBER_OF_FIELDS");
-        assert_eq!(read_measurements(&normed).unwrap().0[0].spectrum.as_ref().unwrap().1, [50.0, 150.0, 20.0]);
+        assert_eq!(
+            read_measurements(&normed).unwrap().0[0]
+                .spectrum
+                .as_ref()
+                .unwrap()
+                .1,
+            [50.0, 150.0, 20.0]
+        );
         let no_geometry = text.replace("ASPECULAR_DEG", "OTHER");
-        assert!(read_measurements(&no_geometry).unwrap_err().contains("no geometry"));
+        assert!(read_measurements(&no_geometry)
+            .unwrap_err()
+            .contains("no geometry"));
         let bad = text.replace("1 25 50", "1 25 abc");
-        assert!(read_measurements(&bad).unwrap_err().contains("SPECTRAL_NM_400"));
+        assert!(read_measurements(&bad)
+            .unwrap_err()
+            .contains("SPECTRAL_NM_400"));
         assert_eq!(geometry_name("45asm15"), Some((45.0, -15.0)));
         assert_eq!(geometry_name("as110"), Some((45.0, 110.0)));
         assert_eq!(geometry_name("45x15"), None);
