@@ -24,8 +24,10 @@ info:
     `GET /metrics` (Prometheus), `GET /openapi.yaml`, `GET /v1/metals`,
     `GET /v1/metals/{id}`, `POST /v1/brdf` (spectral BRDF), `POST /v1/color`
     (colour per geometry), `POST /v1/multiangle` (the six geometries of a
-    multi-angle spectrophotometer and the flop index) and
-    `POST /v1/difference` (CIEDE2000 and ΔE*ab of CIELAB pairs);
+    multi-angle spectrophotometer and the flop index),
+    `POST /v1/difference` (CIEDE2000 and ΔE*ab of CIELAB pairs),
+    `POST /v1/render` (a picture) and `POST /v1/fit` (the scene fitted to
+    measurements);
     `GET`/`DELETE /v1/jobs/{id}` and `GET /v1/jobs/{id}/result` for requests
     sent with `Prefer: respond-async`.
 
@@ -70,6 +72,8 @@ tags:
     description: Colour of the BRDF (CIE XYZ, CIELAB, sRGB, multi-angle values, colour differences), as JSON or CGATS.17.
   - name: render
     description: Pictures of the varnished metal on an object.
+  - name: fit
+    description: Fitting a scene to what an instrument measured.
 
 paths:
   /:
@@ -1340,6 +1344,157 @@ paths:
               schema:
                 type: string
                 format: binary
+        '400':
+          $ref: '#/components/responses/InvalidJson'
+        '405':
+          $ref: '#/components/responses/MethodNotAllowed'
+        '408':
+          $ref: '#/components/responses/BodyTimeout'
+        '413':
+          $ref: '#/components/responses/RequestTooLarge'
+        '422':
+          $ref: '#/components/responses/Unprocessable'
+        '500':
+          $ref: '#/components/responses/Internal'
+        '503':
+          $ref: '#/components/responses/Overloaded'
+
+  /v1/fit:
+    post:
+      tags: [fit]
+      operationId: fit
+      summary: Fit the scene's free parameters to what a (multi-angle) instrument measured.
+      description: |
+        Measurements in, the scene that reproduces them out. `free` names the
+        parameters to fit; everything else is the request's `scene`, which also
+        gives the starting values. Each measurement is predicted exactly as
+        /v1/color would (the same illuminant, observer, method and wavelength
+        grid) and the fit minimises, by Levenberg–Marquardt (MINPACK's
+        algorithm, the `levenberg-marquardt` crate) within bounds, the sum
+        over measurements of weight × ΔE₀₀² (`objective: de2000`, for `lab`
+        or `xyz` measurements; CIEDE2000 with k_L = k_C = k_H = 1) or of
+        weight × the mean squared radiance-factor difference
+        (`spectral_rms`, for spectra). Three deterministic starts are tried
+        (the scene's values first), and with `metal` free every candidate
+        metal; the best is kept.
+
+        **Geometry.** A measurement at incidence ψ and aspecular angle γ (in
+        the plane of incidence, from the mirror direction towards the light,
+        as a multi-angle instrument names it: `45as15`) is seen at
+        θ = |ψ − γ|, φ = 0 (ψ ≥ γ) or 180°. Its `azimuth_deg` α is the
+        azimuth of the instrument's plane of incidence on the sample, from
+        the same reference as `roughness.stroke_azimuth_deg`: the strokes
+        then lie at σ − α in the instrument's frame. Measuring a brushed
+        sample along and across its strokes (α = 0° and 90°) is what tells
+        m∥, m⊥ and σ apart.
+
+        **Answers.** The fitted `scene`, ready to post to /v1/color,
+        /v1/multiangle or /v1/render; each parameter's `value` and
+        `uncertainty` (one standard uncertainty, from the Jacobian at the
+        optimum: √diag(s²(JᵀJ)⁻¹) with s² = Σr²/(m − p); `null` at a bound,
+        where the data do not determine it, or with as many parameters as
+        measured values); the residual per measurement; the predicted
+        multi-angle values at 45° incidence for γ = −15°, 5°, 10°, 15°, 25°,
+        45°, 75° and 110° (5° and 10° are the near-specular angles an
+        instrument cannot measure) with the flop index; and how the fit
+        ended (`converged`, `termination`, `iterations`, `evaluations`).
+
+        **Bodies.** JSON (`application/json`), whose `measurements` is a
+        list, `{"cgats": "<text>"}` or `{"cxf": "<document>"}`; or the
+        document itself, `application/x-cgats` (CGATS.17) or
+        `application/xml` / `text/xml` (CxF3), with the rest of the request
+        as URL-encoded JSON in `?request=` (without it: the metal and m are
+        free, among every database metal). A CGATS file is read in either
+        layout a multi-angle instrument exports: one data set per angle
+        (the geometry in `ASPECULAR_DEG` with `INCIDENCE_DEG`, in a
+        `GEOMETRY`/`ANGLE` field or in the sample name as `45as15`,
+        `45as-15`), or one per sample with a column group per angle
+        (`LAB_L_45AS15`, …); colour as `LAB_*`, `XYZ_*` or `SPECTRAL_NM_*`
+        (percent unless `SPECTRAL_NORM` says otherwise). The file's
+        `ILLUMINATION_NAME` and `OBSERVER_ANGLE` are used unless the request
+        gives `illuminant` and `observer`. /v1/multiangle's own CGATS answer
+        reads back.
+
+        **Limits and refusals.** At most 500 measurements; `max_evaluations`
+        (default 20 000, 100–200 000) bounds the evaluations of the scene,
+        and their estimated work is held to the server's work limit (413).
+        Data that cannot determine the parameters is a 422: every
+        measurement at one geometry (field `measurements`), or more free
+        parameters than measured values (3 per Lab or XYZ measurement, one
+        per wavelength of a spectrum; field `free`). So are combinations the
+        scene cannot take (field `free`): `m` with brushed roughness,
+        `stroke_azimuth_deg` without it, `metal` with `nk_scale`,
+        `varnish_index` on a dispersive varnish, `layer_optical_depth`
+        without a varnish.
+      parameters:
+        - name: request
+          in: query
+          required: false
+          description: With a CGATS or CxF3 body, the rest of the request (FitRequest without `measurements`) as URL-encoded JSON.
+          schema:
+            type: string
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/FitRequest'
+            examples:
+              roughness-of-a-gold-lacquer:
+                summary: The roughness of varnished gold from six multi-angle L*a*b* measurements
+                value:
+                  scene:
+                    material:
+                      metal: au
+                    roughness:
+                      m: 0.3
+                    varnish:
+                      index: 1.5
+                  free: [m]
+                  illuminant: D50
+                  observer: CIE1931_2
+                  measurements:
+                    - {aspecular_deg: -15, lab: [185.42, 18.01, 81.95]}
+                    - {aspecular_deg: 15, lab: [171.26, 17.02, 77.15]}
+                    - {aspecular_deg: 25, lab: [127.15, 13.06, 59.12]}
+                    - {aspecular_deg: 45, lab: [34.91, 4.66, 21.08]}
+                    - {aspecular_deg: 75, lab: [0.01, 0.0, 0.01]}
+                    - {aspecular_deg: 110, lab: [0.0, 0.0, 0.0]}
+              which-metal:
+                summary: The metal among four candidates, and its roughness
+                value:
+                  scene:
+                    material:
+                      metal: al
+                    roughness:
+                      m: 0.2
+                  free: [metal, m]
+                  metals: [ag, al, au, cu]
+                  measurements:
+                    - {aspecular_deg: -15, lab: [166.14, 14.07, 52.9]}
+                    - {aspecular_deg: 15, lab: [135.49, 12.26, 45.89]}
+                    - {aspecular_deg: 25, lab: [121.99, 11.22, 42.03]}
+                    - {aspecular_deg: 45, lab: [88.26, 8.51, 31.91]}
+                    - {aspecular_deg: 75, lab: [27.06, 3.52, 13.2]}
+                  illuminant: D65
+                  observer: CIE1964_10
+          application/x-cgats:
+            schema:
+              type: string
+              description: A multi-angle CGATS.17 export (see above).
+          application/xml:
+            schema:
+              type: string
+              description: A CxF3 document with MultiAngle geometry.
+      responses:
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '200':
+          description: The fitted scene, its parameters with uncertainties, the residuals and the predicted multi-angle values.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/FitResponse'
         '400':
           $ref: '#/components/responses/InvalidJson'
         '405':
@@ -3108,6 +3263,287 @@ components:
         type: number
         minimum: -1000000000
         maximum: 1000000000
+    FitRequest:
+      type: object
+      description: The starting scene, the free parameters, the measurements and the viewing they were measured under.
+      required: [scene, free, measurements]
+      additionalProperties: false
+      properties:
+        scene:
+          $ref: '#/components/schemas/FitScene'
+        free:
+          type: array
+          minItems: 1
+          uniqueItems: true
+          description: |
+            The parameters to fit, each once: `m` (isotropic slope, 0.002–1);
+            `m_parallel`, `m_perpendicular`, `stroke_azimuth_deg` (brushed;
+            σ in [−90°, 90°], strokes being the same turned by 180°);
+            `varnish_index` (a constant n_v, 1–2.5; adds a varnish of 1.5 to
+            a scene without one); `layer_optical_depth` (one more absorbing
+            layer in the varnish, τ(λ) = Σ c_k B_k(λ), c_k in [0, 5], on
+            raised cosines B_k = cos²(π(λ − c)/200) centred at 400, 500, 600
+            and 700 nm, flat beyond the first and last: a smooth, non-negative
+            spectrum; reported as `layer_optical_depth_400nm` … and written
+            into the scene as a table every 5 nm from 360 to 830 nm);
+            `metal` (each candidate of `metals`, or every database metal whose
+            table covers the wavelengths, is fitted; the best is kept);
+            `nk_scale` (n and κ of the scene's material each times a factor in
+            [0.5, 2], reported as `n_scale` and `k_scale`).
+          items:
+            type: string
+            enum: [m, m_parallel, m_perpendicular, stroke_azimuth_deg, varnish_index, layer_optical_depth, metal, nk_scale]
+        metals:
+          type: [array, 'null']
+          minItems: 1
+          description: With `metal` free, the candidate database ids (GET /v1/metals); default every one.
+          items:
+            type: string
+        measurements:
+          description: The measurements, as a list or as a CGATS or CxF3 document (see the route).
+          oneOf:
+            - type: array
+              minItems: 1
+              maxItems: 500
+              items:
+                $ref: '#/components/schemas/FitMeasurement'
+            - type: object
+              title: CGATS
+              required: [cgats]
+              additionalProperties: false
+              properties:
+                cgats:
+                  type: string
+            - type: object
+              title: CxF3
+              required: [cxf]
+              additionalProperties: false
+              properties:
+                cxf:
+                  type: string
+        illuminant:
+          $ref: '#/components/schemas/Illuminant'
+        observer:
+          $ref: '#/components/schemas/Observer'
+        method:
+          $ref: '#/components/schemas/ColorMethod'
+        wavelengths_nm:
+          $ref: '#/components/schemas/ColorWavelengths'
+        objective:
+          type: [string, 'null']
+          enum: [de2000, spectral_rms, null]
+          description: '`de2000` (default when every measurement has `lab` or `xyz`) or `spectral_rms` (default when every one has a `spectrum`; evaluated at the spectra''s wavelengths, which must be the same for all, so `wavelengths_nm` must then be absent).'
+        max_evaluations:
+          type: [integer, 'null']
+          minimum: 100
+          maximum: 200000
+          default: 20000
+          description: Most evaluations of the scene (all starts and candidates together).
+    FitScene:
+      type: object
+      description: A scene as for POST /v1/color (material, roughness, varnish, print, light, model, tolerance, precision), with the starting values of the free parameters.
+      required: [material, roughness]
+      additionalProperties: false
+      properties:
+        material:
+          $ref: '#/components/schemas/Material'
+        roughness:
+          $ref: '#/components/schemas/Roughness'
+        varnish:
+          $ref: '#/components/schemas/Varnish'
+        print:
+          $ref: '#/components/schemas/Print'
+        light:
+          $ref: '#/components/schemas/Light'
+        model:
+          $ref: '#/components/schemas/Model'
+        tolerance:
+          $ref: '#/components/schemas/Tolerance'
+        precision:
+          $ref: '#/components/schemas/Precision'
+    FitMeasurement:
+      type: object
+      description: One measurement, with exactly one of `lab` and `xyz`, and/or a `spectrum`.
+      required: [aspecular_deg]
+      additionalProperties: false
+      properties:
+        name:
+          type: [string, 'null']
+          maxLength: 128
+        incidence_deg:
+          type: [number, 'null']
+          minimum: 0
+          exclusiveMaximum: 90
+          default: 45
+        aspecular_deg:
+          type: number
+          minimum: -180
+          maximum: 180
+          description: γ, from the mirror direction towards the light; |incidence − γ| must be below 90°.
+        azimuth_deg:
+          type: [number, 'null']
+          minimum: -360
+          maximum: 360
+          default: 0
+          description: The azimuth of the instrument's plane of incidence on the sample, from the reference of `stroke_azimuth_deg`.
+        lab:
+          $ref: '#/components/schemas/Lab'
+        xyz:
+          $ref: '#/components/schemas/Xyz'
+        spectrum:
+          type: [object, 'null']
+          required: [wavelengths_nm, values]
+          additionalProperties: false
+          properties:
+            wavelengths_nm:
+              type: array
+              minItems: 2
+              items:
+                type: number
+                exclusiveMinimum: 0
+            values:
+              type: array
+              minItems: 2
+              description: Radiance factors, 1.0 = the perfect diffuser (−0.1 to 1e4).
+              items:
+                type: number
+        weight:
+          type: [number, 'null']
+          exclusiveMinimum: 0
+          maximum: 1000000
+          default: 1
+    FitParameter:
+      type: object
+      required: [value]
+      properties:
+        value:
+          description: The fitted value (the metal's id for `metal`).
+          type: [number, string]
+        uncertainty:
+          type: [number, 'null']
+          description: One standard uncertainty; null at a bound or where the data do not determine the parameter, with `uncertainty_note` saying which.
+        uncertainty_note:
+          type: string
+        at_bound:
+          type: boolean
+        bounds:
+          type: array
+          items:
+            type: number
+        start:
+          type: number
+          description: The first start (the scene's value, within the bounds).
+    FitResponse:
+      type: object
+      required: [scene, parameters, objective, illuminant, observer, residuals, predicted, converged, termination, iterations, evaluations, starts]
+      properties:
+        scene:
+          type: object
+          description: The request's scene with the fitted values written in.
+        parameters:
+          type: object
+          additionalProperties:
+            $ref: '#/components/schemas/FitParameter'
+        objective:
+          type: string
+          enum: [de2000, spectral_rms]
+        illuminant:
+          type: string
+        observer:
+          type: string
+        residuals:
+          type: array
+          items:
+            type: object
+            required: [name, incidence_deg, aspecular_deg, azimuth_deg, weight, predicted_lab]
+            properties:
+              name:
+                type: string
+              incidence_deg:
+                type: number
+              aspecular_deg:
+                type: number
+              azimuth_deg:
+                type: number
+              weight:
+                type: number
+              measured_lab:
+                $ref: '#/components/schemas/Lab'
+              predicted_lab:
+                $ref: '#/components/schemas/Lab'
+              de2000:
+                type: number
+                minimum: 0
+              spectral_rms:
+                type: number
+                minimum: 0
+        de2000:
+          $ref: '#/components/schemas/FitSummary'
+        spectral_rms:
+          $ref: '#/components/schemas/FitSummary'
+        predicted:
+          type: object
+          required: [incidence_deg, azimuth_deg, flop_index, results]
+          properties:
+            incidence_deg:
+              type: number
+            azimuth_deg:
+              type: number
+            flop_index:
+              type: [number, 'null']
+            flop_index_note:
+              type: string
+              description: Why `flop_index` is null.
+            results:
+              type: array
+              minItems: 8
+              maxItems: 8
+              items:
+                type: object
+                required: [aspecular_deg, observation_deg, azimuth_deg, lab, lch, xyz, srgb_hex]
+                properties:
+                  aspecular_deg:
+                    type: number
+                  observation_deg:
+                    type: number
+                  azimuth_deg:
+                    type: number
+                  lab:
+                    $ref: '#/components/schemas/Lab'
+                  lch:
+                    $ref: '#/components/schemas/Lch'
+                  xyz:
+                    $ref: '#/components/schemas/Xyz'
+                  srgb_hex:
+                    $ref: '#/components/schemas/SrgbHex'
+        metals_tried:
+          type: array
+          description: With `metal` free, each candidate's RMS residual (or why it was skipped).
+          items:
+            type: object
+        converged:
+          type: boolean
+        termination:
+          type: string
+        iterations:
+          type: integer
+        evaluations:
+          type: integer
+        starts:
+          type: integer
+        sum_of_squares:
+          type: number
+    FitSummary:
+      type: object
+      description: RMS, mean and largest residual over the measurements.
+      required: [rms, mean, max]
+      properties:
+        rms:
+          type: number
+        mean:
+          type: number
+        max:
+          type: number
     RenderRequest:
       type: object
       description: The scene (`material`, `roughness`, `varnish`, `print`, `model`, `tolerance`, `precision`; the scene's `light` must be absent or collimated — a render's lights are `lights`) plus the object, the camera, the lights and the output.

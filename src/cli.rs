@@ -198,6 +198,8 @@ pub enum Endpoint {
     Multiangle,
     /// POST /v1/difference.
     Difference,
+    /// POST /v1/fit (a JSON body).
+    Fit,
 }
 
 /// The embedded database, extended by `--data DIR` when given.
@@ -268,6 +270,14 @@ pub fn run(cli: Cli) -> i32 {
                     api::color::multiangle_response(&body, &db, &limits, json, &cancel).map(|r| r.0)
                 }
                 Endpoint::Difference => api::difference::difference_response(&body),
+                Endpoint::Fit => api::fit::fit_response(
+                    api::fit::FitBody::Json(&body),
+                    &db,
+                    &limits,
+                    &api::color::ColorCache::new(),
+                    &crate::engine::FitCache::new(),
+                    &cancel,
+                ),
             };
             let mut stdout = std::io::stdout().lock();
             match result {

@@ -15,6 +15,7 @@ use std::sync::atomic::AtomicBool;
 
 use glint::api::color::{color_response, multiangle_response, Format};
 use glint::api::difference::difference_response;
+use glint::api::fit::{fit_response, FitBody};
 use glint::api::response::brdf_answer;
 use glint::api::{ApiError, Limits};
 use glint::engine::FitCache;
@@ -51,6 +52,7 @@ enum Kind {
     Color { cgats: bool },
     Multiangle { cgats: bool },
     Difference,
+    Fit,
 }
 
 /// An error of the answer checkers.
@@ -66,7 +68,8 @@ fn ensure(ok: bool, what: impl FnOnce() -> String) -> Check {
 
 /// Every number anywhere in `v` is finite, and no `null` stands anywhere
 /// (serde_json writes a NaN or an infinity as `null`) except a
-/// `flop_index` that its `flop_index_note` explains.
+/// `flop_index` that its `flop_index_note` explains and a fit parameter's
+/// `uncertainty` that its `uncertainty_note` explains.
 fn walk_finite(v: &Value, path: &str) -> Check {
     match v {
         Value::Null => Err(format!("null at {path}")),
@@ -78,10 +81,10 @@ fn walk_finite(v: &Value, path: &str) -> Check {
             .enumerate()
             .try_for_each(|(i, x)| walk_finite(x, &format!("{path}[{i}]"))),
         Value::Object(m) => m.iter().try_for_each(|(k, x)| {
-            if k == "flop_index" && x.is_null() {
+            if (k == "flop_index" || k == "uncertainty") && x.is_null() {
                 ensure(
-                    m.get("flop_index_note").is_some_and(Value::is_string),
-                    || format!("{path}.flop_index is null without a note"),
+                    m.get(&format!("{k}_note")).is_some_and(Value::is_string),
+                    || format!("{path}.{k} is null without a note"),
                 )
             } else {
                 walk_finite(x, &format!("{path}.{k}"))
@@ -164,6 +167,9 @@ fn check_json(bytes: &[u8], kind: Kind) -> Check {
     let v: Value = serde_json::from_slice(bytes)
         .map_err(|e| format!("not JSON ({e}): {}", String::from_utf8_lossy(bytes)))?;
     walk_finite(&v, "")?;
+    if kind == Kind::Fit {
+        return check_fit(&v);
+    }
     let results = v["results"]
         .as_array()
         .ok_or_else(|| format!("no results in {v}"))?;
@@ -200,6 +206,7 @@ fn check_json(bytes: &[u8], kind: Kind) -> Check {
                 check_color_result(r, false)?;
             }
         }
+        Kind::Fit => unreachable!("a fit's answer is checked by check_fit"),
         Kind::Difference => {
             for r in results {
                 for key in ["de2000", "de76"] {
@@ -212,6 +219,50 @@ fn check_json(bytes: &[u8], kind: Kind) -> Check {
         }
     }
     Ok(())
+}
+
+/// A fit's answer: a scene, every parameter within its bounds with an
+/// uncertainty ≥ 0 or none, residuals ≥ 0 and eight predicted angles.
+fn check_fit(v: &Value) -> Check {
+    ensure(v["scene"].is_object(), || format!("no scene: {v}"))?;
+    let parameters = v["parameters"]
+        .as_object()
+        .ok_or_else(|| format!("no parameters: {v}"))?;
+    for (name, p) in parameters {
+        if name == "metal" {
+            ensure(p["value"].is_string(), || format!("metal: {p}"))?;
+            continue;
+        }
+        let x = p["value"].as_f64().ok_or_else(|| format!("{name}: {p}"))?;
+        let b = numbers(p, "bounds", Some(2))?;
+        ensure(b[0] <= x && x <= b[1], || {
+            format!("{name} = {x} outside {b:?}")
+        })?;
+        ensure(
+            p["uncertainty"].is_null() || p["uncertainty"].as_f64().is_some_and(|u| u >= 0.0),
+            || format!("{name}: uncertainty {}", p["uncertainty"]),
+        )?;
+    }
+    for r in v["residuals"].as_array().ok_or("no residuals")? {
+        for key in ["de2000", "spectral_rms"] {
+            if let Some(d) = r.get(key) {
+                ensure(d.as_f64().is_some_and(|d| d >= 0.0), || {
+                    format!("{key}: {r}")
+                })?;
+            }
+        }
+        numbers(r, "predicted_lab", Some(3))?;
+    }
+    let predicted = v["predicted"]["results"]
+        .as_array()
+        .ok_or("no predictions")?;
+    ensure(predicted.len() == 8, || {
+        format!("{} predictions", predicted.len())
+    })?;
+    for r in predicted {
+        check_color_result(r, false)?;
+    }
+    ensure(v["converged"].is_boolean(), || "converged".to_string())
 }
 
 /// Splits a CGATS line into tokens; a quoted string (which holds no quote)
@@ -461,6 +512,14 @@ fn answer(body: &[u8], kind: Kind) -> Result<Vec<u8>, ApiError> {
             cgats,
         ),
         Kind::Difference => difference_response(body),
+        Kind::Fit => fit_response(
+            FitBody::Json(body),
+            db,
+            &limits,
+            &glint::api::color::ColorCache::new(),
+            fits(),
+            &cancel,
+        ),
     }
 }
 
@@ -479,6 +538,7 @@ fn run_all(body: &[u8], formats: u8) -> Result<(), TestCaseError> {
             cgats: formats & 4 != 0,
         },
         Kind::Difference,
+        Kind::Fit,
     ] {
         check_answer(answer(body, kind), kind)?;
     }
@@ -572,6 +632,12 @@ fn seeds() -> Vec<Value> {
                "light": {"type": "extended", "incidence_range_deg": [40, 50]},
                "geometry": {"incidence_deg": 45, "observation_deg": {"start": 0, "stop": 60, "step": 30}},
                "wavelengths_nm": {"start": 400, "stop": 700, "step": 100}}),
+        // A fit (few evaluations, so that its mutations stay cheap).
+        json!({"scene": {"material": {"metal": "au"}, "roughness": {"m": 0.2}, "varnish": {"index": 1.5}},
+               "free": ["m", "varnish_index"], "max_evaluations": 200,
+               "wavelengths_nm": {"start": 400, "stop": 700, "step": 50},
+               "measurements": [{"aspecular_deg": 15, "lab": [120, 10, 40]}, {"aspecular_deg": 45, "lab": [40, 5, 20]},
+                                {"aspecular_deg": 110, "xyz": [1, 1, 0.5], "weight": 2}]}),
     ]
 }
 
@@ -633,7 +699,7 @@ proptest! {
 }
 
 /// The number of seeds.
-const SEEDS: usize = 8;
+const SEEDS: usize = 9;
 
 /// Every seed is answered by the endpoint it is written for, in every
 /// format, and each answer passes its checks (so the checks read real
@@ -659,6 +725,7 @@ fn the_seeds_are_valid_requests_and_their_answers_pass_the_checks() {
             Kind::Color { cgats: false },
             Kind::Color { cgats: true },
         ],
+        &[Kind::Fit],
     ];
     for (seed, kinds) in seeds.iter().zip(kinds) {
         let body = seed.to_string();

@@ -415,6 +415,18 @@ impl Free {
     }
 }
 
+/// `v` without its null members, at every depth.
+fn strip_nulls(v: &mut Json) {
+    match v {
+        Json::Object(m) => {
+            m.retain(|_, x| !x.is_null());
+            m.values_mut().for_each(strip_nulls);
+        }
+        Json::Array(a) => a.iter_mut().for_each(strip_nulls),
+        _ => {}
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -438,6 +450,13 @@ mod tests {
         assert_eq!(layer_basis(0, 380.0), 1.0);
         assert_eq!(layer_basis(3, 800.0), 1.0);
         assert_eq!(layer_basis(0, 550.0), 0.0);
+    }
+
+    #[test]
+    fn nulls_are_dropped_at_every_depth() {
+        let mut v = json!({"a": null, "b": {"c": null, "d": 1}, "e": [{"f": null}, null]});
+        strip_nulls(&mut v);
+        assert_eq!(v, json!({"b": {"d": 1}, "e": [{}, null]}));
     }
 
     #[test]

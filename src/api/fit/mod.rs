@@ -757,18 +757,26 @@ fn answer(
     iterations: usize,
 ) -> Json {
     let mut parameters = serde_json::Map::new();
+    let exactly_determined = s.residuals.len() == p.free.slots.len();
     for (k, slot) in p.free.slots.iter().enumerate() {
         let start = p.free.starts[0][k];
-        parameters.insert(
-            slot.name(),
-            json!({
-                "value": s.x[k],
-                "uncertainty": s.uncertainty[k],
-                "at_bound": s.at_bound[k],
-                "bounds": [p.free.bounds[k].lo, p.free.bounds[k].hi],
-                "start": start,
-            }),
-        );
+        let mut entry = json!({
+            "value": s.x[k],
+            "uncertainty": s.uncertainty[k],
+            "at_bound": s.at_bound[k],
+            "bounds": [p.free.bounds[k].lo, p.free.bounds[k].hi],
+            "start": start,
+        });
+        if s.uncertainty[k].is_none() {
+            entry["uncertainty_note"] = json!(if s.at_bound[k] {
+                "none: the fit ends at the parameter's bound"
+            } else if exactly_determined {
+                "none: there are as many parameters as measured values, so no residual variance"
+            } else {
+                "none: the data do not determine it (the Jacobian is singular there)"
+            });
+        }
+        parameters.insert(slot.name(), entry);
     }
     if let Some(id) = &candidate.id {
         parameters.insert("metal".into(), json!({"value": id}));
@@ -816,6 +824,7 @@ fn answer(
         .lab[0]
     };
     let v = &p.viewing;
+    let fi = flop_index(l_at(15.0), l_at(45.0), l_at(110.0));
     let fitted = p.free.fitted_scene(
         &p.scene_json,
         &s.x,
@@ -832,12 +841,13 @@ fn answer(
         "predicted": {
             "incidence_deg": 45.0,
             "azimuth_deg": 0.0,
-            "flop_index": flop_index(l_at(15.0), l_at(45.0), l_at(110.0)),
+            "flop_index": fi,
             "results": PREDICTED_ASPECULAR_DEG.iter().zip(predicted).map(|(g, r)| json!({
                 "aspecular_deg": g,
                 "observation_deg": r.geometry.observation_deg(),
                 "azimuth_deg": r.geometry.azimuth_deg(),
                 "lab": r.lab,
+                "lch": r.lch,
                 "xyz": r.xyz,
                 "srgb_hex": r.srgb_hex.as_str(),
             })).collect::<Vec<_>>(),
@@ -856,12 +866,9 @@ fn answer(
     if !tried.is_empty() {
         out["metals_tried"] = json!(tried);
     }
-    if s.uncertainty
-        .iter()
-        .zip(&s.at_bound)
-        .any(|(u, b)| u.is_none() && !b)
-    {
-        out["uncertainty_note"] = json!("null uncertainties: the data do not determine those parameters (the Jacobian is singular there), or there are as many parameters as measured values");
+    if fi.is_none() {
+        out["predicted"]["flop_index_note"] =
+            json!("undefined: L*15 is below L*110 (no flop) or L*45 is not positive");
     }
     out
 }
