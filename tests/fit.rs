@@ -111,6 +111,20 @@ async fn isotropic_roughness_comes_back_from_exact_measurements() {
     );
     assert_eq!(answer["converged"], true, "{}", answer["termination"]);
     assert_eq!(answer["scene"]["roughness"]["m"].as_f64().unwrap(), m);
+    // A null member is absent: a varnish fitted where the scene's is null
+    // is written into the fitted scene.
+    let mut bare = gold(0.12);
+    bare["varnish"] = Value::Null;
+    bare["light"] = Value::Null;
+    let with_null = fit(
+        &app,
+        &json!({"scene": bare, "free": ["varnish_index"], "measurements": measurements(&ASPECULAR, &labs, 0.0)}),
+    )
+    .await;
+    let (n_v, _) = parameter(&with_null, "varnish_index");
+    assert!((n_v - 1.5).abs() < 1e-6, "{n_v}");
+    assert_eq!(with_null["scene"]["varnish"]["index"].as_f64(), Some(n_v));
+    assert!(with_null["scene"].get("light").is_none());
     // The fitted scene predicts what the fit says, at all eight angles.
     let predicted = answer["predicted"]["results"].as_array().unwrap();
     assert_eq!(predicted.len(), 8);

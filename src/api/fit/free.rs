@@ -340,6 +340,9 @@ impl Free {
         metal_id: Option<&str>,
     ) -> Json {
         let mut out = scene.clone();
+        // A null member is an absent one (openapi/glint.yaml, "Requests"):
+        // dropped, so that a fitted value can take its place.
+        strip_nulls(&mut out);
         let Some(obj) = out.as_object_mut() else {
             return out;
         };
