@@ -30,9 +30,21 @@ session walks the page as a user would and checks, in order:
    /v1/multiangle's answer to the request downloaded as JSON), a coverage out
    of range is the API's error next to that ink's coverage box, and an
    absorbing layer added under the varnish changes the values too;
-and saves a screenshot (with one ink and its separation) (docs/page.png by default). After every check the
-browser's log must hold no error but the failed requests the check expects
-(the 404 of an absent /v1/render; the 422 answers of the error check).
+10. an instrument's CGATS export (tests/data/multi-angle-export.cgats)
+   uploaded to the fit and fitted with the default free parameters (the metal
+   and m) shows six residual rows, gold (au) as the metal, and the ΔE00 max
+   that /v1/fit answers this script's own request (equal to the one the page
+   sent, downloaded as JSON and as curl); the chart has the eight predicted
+   angles (5° and 10° marked) and the six measured; "Use the fitted scene"
+   then loads gold and the fitted m into the controls, the picture's pixels
+   change and the multi-angle swatches are the fit's predictions;
+11. a broken CGATS file is the API's 422 next to the upload, and the metal
+   freed with the n/κ scales the API's 422 next to the free parameters, each
+   gone once the input is changed;
+and saves a screenshot (with one ink and its separation, and a fit of the
+export) (docs/page.png by default). After every check the browser's log must
+hold no error but the failed requests the check expects (the 404 of an absent
+/v1/render; the 422 answers of the error checks).
 
 Prints one line per check and closes with "browser: N passed, N failed,
 N skipped"; exits 1 if any check failed.
@@ -59,6 +71,11 @@ from selenium.webdriver.support.ui import Select, WebDriverWait
 
 # A refresh computes four views on a busy two-core machine: generous.
 REFRESH_TIMEOUT_S = 60
+# A fit of the export among every metal takes the debug build seconds; the
+# server's own time limit is 60 s.
+FIT_TIMEOUT_S = 90
+# The instrument's export the fit checks upload.
+EXPORT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "tests", "data", "multi-angle-export.cgats"))
 # The page shows CIELAB with two decimals.
 SHOWN_DECIMALS = 2
 
@@ -76,7 +93,7 @@ def ensure(condition, message):
         raise CheckFailed(message)
 
 
-def post(base, path, body):
+def post(base, path, body, timeout=60):
     """POST `body` as JSON; (status, bytes of the answer)."""
     request = urllib.request.Request(
         base + path,
@@ -85,7 +102,7 @@ def post(base, path, body):
         method="POST",
     )
     try:
-        with urllib.request.urlopen(request, timeout=60) as answer:
+        with urllib.request.urlopen(request, timeout=timeout) as answer:
             return answer.status, answer.read()
     except urllib.error.HTTPError as e:
         return e.code, e.read()
@@ -239,6 +256,37 @@ class Page:
     def number(self, id_):
         return float(self.value(id_))
 
+    def choose_fit_file(self, path):
+        """Picks `path` in the fit's file input, as a user would, and waits
+        until the page has read it (or said it cannot)."""
+        self.el("fit-file").send_keys(path)
+        name = os.path.basename(path)
+        WebDriverWait(self.driver, 10).until(
+            lambda _: name in self.el("fit-file-name").text or self.el("fit-card").get_attribute("data-state") == "error",
+            f"the page did not read {name}",
+        )
+
+    def fit(self):
+        """Clicks Fit and waits for the answer (or an error): the card's state."""
+        self.el("fit-run").click()
+        card = self.el("fit-card")
+        WebDriverWait(self.driver, FIT_TIMEOUT_S).until(
+            lambda _: card.get_attribute("data-state") in ("ready", "error"),
+            f"no fit within {FIT_TIMEOUT_S} s: {self.el('fit-status').text}",
+        )
+        return card.get_attribute("data-state")
+
+    def fit_request(self, measurements):
+        """The /v1/fit request the controls stand for, built here: the scene
+        of the multi-angle request (its light at 45°), the free parameters
+        checked and shown, `measurements`, and no illuminant or observer
+        (this script never sets them on a page it fits from)."""
+        scene = self.multiangle_request()
+        del scene["illuminant"], scene["observer"]
+        boxes = self.driver.find_elements(By.CSS_SELECTOR, "#fit-free input[type=checkbox]")
+        free = [b.get_attribute("value") for b in boxes if b.is_selected() and b.is_displayed()]
+        return {"scene": scene, "free": free, "measurements": measurements}
+
     def multiangle_request(self):
         """The /v1/multiangle request the controls stand for, built here from
         the controls' values (not taken from the page's script)."""
@@ -283,6 +331,12 @@ def close_to_shown(shown, exact):
     """`shown` is `exact` to the page's decimals (half a unit of the last
     place, and a hair for the binary value)."""
     return abs(shown - exact) <= 0.5 * 10 ** -SHOWN_DECIMALS + 1e-9
+
+
+def close_to_printed(text, exact):
+    """`text` (a number as printed) is `exact` to its own decimals."""
+    decimals = len(text.split(".")[1]) if "." in text else 0
+    return abs(shown_number(text) - exact) <= 0.5 * 10**-decimals + 1e-12
 
 
 def severe(entries, allowed):
@@ -627,6 +681,84 @@ def main():
         ensure(page.multiangle_lab() == after, "removing the layer did not restore the values")
         Select(page.el("request-kind")).select_by_value("color")
 
+    def a_fit_shows_its_residuals_and_loads_the_fitted_scene():
+        # A fresh page: the scene at its defaults (aluminium, varnished), the
+        # viewing untouched, so that the export's own D65 and 10° are the fit's.
+        driver.get(base + "/")
+        page.wait_refreshed(0)
+        every_control_has_a_label()
+        ensure(driver.execute_script("return fitFree()") == ["m", "metal"], "the default free parameters")
+        page.choose_fit_file(EXPORT)
+        ensure(page.fit() == "ready", f"the fit: {page.el('fit-status').text}")
+        rows = driver.find_elements(By.CSS_SELECTOR, "#fit-residuals tr")
+        ensure(len(rows) == 6, f"{len(rows)} residual rows for the six angles")
+        metal = page.el("fit-metal")
+        ensure(metal.get_attribute("data-metal") == "au" and "(au)" in metal.text, f"the metal shown: {metal.text!r}")
+        # The request the page sent is the one this script builds; the API's
+        # answer to it has the ΔE00 max the page shows.
+        with open(EXPORT, encoding="utf-8") as f:
+            export = f.read()
+        request = json.loads(download("dl-fit-json", "glint-fit.json"))
+        want = page.fit_request({"cgats": export})
+        ensure(request == want, f"the fit request downloaded is not the controls': {str(request)[:400]}")
+        script = download("dl-fit-curl", "glint-fit.sh").decode("utf-8")
+        ensure(f"curl -sS -X POST '{base}/v1/fit'" in script, script[:300])
+        ensure(json.loads(script.split("<<'JSON'\n", 1)[1].rsplit("\nJSON", 1)[0]) == request, script[:300])
+        status, answer = post(base, "/v1/fit", want, timeout=FIT_TIMEOUT_S)
+        ensure(status == 200, f"/v1/fit answered {status}: {answer[:300]!r}")
+        expected = json.loads(answer)
+        shown = page.el("fit-de").text.split("max ")[1].strip()
+        ensure(close_to_printed(shown, expected["de2000"]["max"]), f"ΔE00 max shown {shown}, /v1/fit {expected['de2000']['max']}")
+        ensure(expected["illuminant"] == "D65" and expected["observer"] == "CIE1964_10", "not the export's viewing")
+        # The chart: the line through the eight predictions (5° and 10°
+        # marked beyond the instrument), the six measurements.
+        count = lambda css: len(driver.find_elements(By.CSS_SELECTOR, f"#fit-chart {css}"))  # noqa: E731
+        ensure(count("circle.predicted") == 8 and count("circle.predicted.beyond") == 2, "the predicted points")
+        ensure(count("circle.measured") == 6, f"{count('circle.measured')} measured points")
+        ensure(count("path.curve") == 1 and count("line.mark.beyond") == 2, "the predicted line and its marks")
+        # The fitted scene, as the page's answer has it.
+        answer = json.loads(download("dl-fit-answer", "glint-fit-answer.json"))
+        fitted_m = answer["scene"]["roughness"]["m"]
+        before = page.picture_pixels(["fitBefore"]) if state["render"] else None
+        page.change(lambda: page.el("fit-use").click())
+        page.views_ready(all_views())
+        ensure(page.value("material") == "au", f"the material after the fitted scene: {page.value('material')}")
+        ensure(page.value("roughness-kind") == "isotropic" and page.number("m") == fitted_m, f"m shows {page.value('m')}, fitted {fitted_m}")
+        ensure((page.value("illuminant"), page.value("observer")) == ("D65", "CIE1964_10"), "not the fit's viewing")
+        ensure(page.el("fit-use-note").text.startswith("Loaded:"), page.el("fit-use-note").text)
+        if state["render"]:
+            after = page.picture_pixels(["fitAfter", "fitBefore"])
+            ensure(after["changed"] > 0, f"the fitted scene did not change the picture: {after}")
+        # The swatches are the fitted surface's: the fit's own predictions.
+        predicted = {r["aspecular_deg"]: r["lab"] for r in answer["predicted"]["results"]}
+        for item, shown_lab in zip(driver.find_elements(By.CSS_SELECTOR, "#multiangle-swatches li"), page.multiangle_lab()):
+            want_lab = predicted[float(item.get_attribute("data-aspecular"))]
+            ensure(all(close_to_shown(a, b) for a, b in zip(shown_lab, want_lab)), f"swatch {shown_lab}, the fit predicted {want_lab}")
+
+    def fit_errors_are_shown_at_their_inputs():
+        # A CGATS file with no data format: the API's 422 on
+        # measurements.cgats, next to the upload.
+        broken = os.path.join(work, "broken.cgats")
+        with open(broken, "w", encoding="utf-8") as f:
+            f.write("CGATS.17\nBEGIN_DATA\nnot a measurement\nEND_DATA\n")
+        note = page.el("fit-file-error")
+        page.choose_fit_file(broken)
+        ensure(page.fit() == "error", f"the broken file fitted: {page.el('fit-status').text}")
+        ensure(note.is_displayed() and "CGATS" in note.text, f"the upload's note: {note.text!r}")
+        ensure(page.el("fit-file").get_attribute("aria-invalid") == "true", "the upload is not marked invalid")
+        ensure("Measurements" in page.el("fit-status").text, page.el("fit-status").text)
+        page.choose_fit_file(EXPORT)
+        ensure(not note.is_displayed(), f"the error stays with another file: {note.text!r}")
+        # The metal and the n/κ scales together: the API's 422 on free, next
+        # to the checkboxes.
+        group_note = page.el("fit-free-error")
+        page.el("fit-free-nk-scale").click()
+        ensure(page.fit() == "error", f"metal and nk_scale fitted: {page.el('fit-status').text}")
+        ensure(group_note.is_displayed() and "nk_scale" in group_note.text, f"the free parameters' note: {group_note.text!r}")
+        page.el("fit-free-nk-scale").send_keys(Keys.SPACE)
+        ensure(not group_note.is_displayed(), f"the error stays once unchecked: {group_note.text!r}")
+        ensure(not note.is_displayed(), "an error at the upload")
+
     def screenshot():
         # A fresh page in a scene that shows every view: gold under the
         # varnish, the spectrum 35° off the mirror, a target for ΔE00.
@@ -640,6 +772,11 @@ def main():
                 page.type_into(id_, v)
 
         page.change(act)
+        # The export fitted (its varnish index free too: the export is of
+        # bare gold), the results left beside the scene, which stays.
+        page.el("fit-free-varnish-index").click()
+        page.choose_fit_file(EXPORT)
+        ensure(page.fit() == "ready", f"the fit: {page.el('fit-status').text}")
         # One ink: a cyan spectrum, with bands round the can as its separation.
         page.change(lambda: page.el("add-ink").click())
         key = page.ink_key(0)
@@ -692,6 +829,12 @@ def main():
         check(
             "an ink's coverage and an absorbing layer change the multi-angle values",
             coverage_changes_the_multiangle_values,
+            expected_statuses=[422],
+        )
+        check("an instrument's export fitted: residuals, ΔE00 as /v1/fit's, the fitted scene loaded", a_fit_shows_its_residuals_and_loads_the_fitted_scene)
+        check(
+            "a broken file and a refused choice of parameters are errors next to their inputs",
+            fit_errors_are_shown_at_their_inputs,
             expected_statuses=[422],
         )
         check("screenshot", screenshot)

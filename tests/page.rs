@@ -2,8 +2,10 @@
 //! HTML and the assets it names load with their media types and under a
 //! policy that forbids inline scripts, the HTML holds no inline script for
 //! that policy to block, every element the script looks up by id exists,
-//! and the page stays open when the API needs a key (it asks for the key
-//! itself). `.ci/browser` tests the page in a real browser.
+//! every control of the HTML has a label, the fit's checkboxes name the
+//! parameters `/v1/fit` frees, and the page stays open when the API needs a
+//! key (it asks for the key itself). `.ci/browser` tests the page in a real
+//! browser.
 
 mod common;
 
@@ -132,7 +134,7 @@ async fn every_element_the_script_looks_up_exists_in_the_page() {
     }
     assert!(looked_up > 20, "only {looked_up} lookups found");
     // Each `${view}-card` / `-status` the script builds from a view name.
-    for view in ["render", "brdf", "color", "multiangle"] {
+    for view in ["render", "brdf", "color", "multiangle", "fit"] {
         for suffix in ["card", "status"] {
             let id = format!("{view}-{suffix}");
             assert!(ids.contains(&id.as_str()), "#{id} missing");
@@ -143,6 +145,74 @@ async fn every_element_the_script_looks_up_exists_in_the_page() {
     sorted.sort();
     sorted.dedup();
     assert_eq!(sorted.len(), ids.len(), "an id given twice");
+}
+
+/// The tags `<name ...>` in `html`, each as the text between `<name` and `>`.
+fn tags<'a>(html: &'a str, name: &str) -> Vec<&'a str> {
+    let open = format!("<{name} ");
+    html.match_indices(&open)
+        .map(|(at, _)| {
+            let rest = &html[at + open.len()..];
+            &rest[..rest.find('>').unwrap()]
+        })
+        .collect()
+}
+
+/// Every input and select of the HTML has a `<label for>` (the controls the
+/// script adds, the browser test checks): one unlabelled is a control a
+/// screen reader cannot name.
+#[tokio::test]
+async fn every_control_in_the_page_has_a_label() {
+    let html = app().request("GET", "/", &[], "").await.text();
+    let labelled = attribute_values(&html, "for");
+    let mut controls = 0;
+    for tag in ["input", "select"] {
+        for attributes in tags(&html, tag) {
+            let spaced = format!(" {attributes}");
+            let id = attribute_values(&spaced, "id");
+            assert_eq!(id.len(), 1, "<{tag} {attributes}> has no id");
+            assert!(labelled.contains(&id[0]), "no <label for=\"{}\">", id[0]);
+            controls += 1;
+        }
+    }
+    assert!(controls > 30, "only {controls} controls found");
+}
+
+/// The fit's checkboxes (`#fit-free`) send their `value` in `free`: each one
+/// a name /v1/fit takes (openapi/glint.yaml, FitRequest.free), every name
+/// offered, and the defaults the metal and m.
+#[tokio::test]
+async fn the_fit_offers_each_free_parameter_of_the_api() {
+    let html = app().request("GET", "/", &[], "").await.text();
+    let group = &html[html.find("id=\"fit-free\"").unwrap()..];
+    let group = &group[..group.find("id=\"fit-run\"").unwrap()];
+    let boxes: Vec<&str> = tags(group, "input")
+        .into_iter()
+        .filter(|t| t.contains("type=\"checkbox\""))
+        .collect();
+    let value = |t: &str| attribute_values(&format!(" {t}"), "value")[0].to_string();
+    let mut offered: Vec<String> = boxes.iter().map(|t| value(t)).collect();
+    let checked: Vec<String> = boxes
+        .iter()
+        .filter(|t| t.ends_with(" checked"))
+        .map(|t| value(t))
+        .collect();
+    // m for isotropic roughness, m∥ and m⊥ for brushed (the page shows the
+    // choices of the scene's kind), and the metal.
+    assert_eq!(checked, ["m", "m_parallel", "m_perpendicular", "metal"]);
+
+    let spec = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/openapi/glint.yaml"))
+        .unwrap();
+    let request = &spec[spec.find("    FitRequest:").unwrap()..];
+    let free = &request[request.find("        free:").unwrap()..];
+    let list = &free[free.find("enum: [").unwrap() + 7..];
+    let mut names: Vec<String> = list[..list.find(']').unwrap()]
+        .split(',')
+        .map(|n| n.trim().to_string())
+        .collect();
+    offered.sort();
+    names.sort();
+    assert_eq!(offered, names);
 }
 
 /// With API keys the page still loads (it is not under `/v1`): the user

@@ -8,13 +8,16 @@
 //   POST /v1/color       the radiance factor and the colour at one geometry
 //   POST /v1/multiangle  the six aspecular angles and the flop index
 //   POST /v1/difference  ΔE00 against a target the user types
+//   POST /v1/fit         the scene fitted to an uploaded file of measurements
+//                        (on demand only: a fit is far heavier than a preview)
 //
 // An error answer ({"error": {"code", "message", "field"}}) is shown next to
 // the control its `field` names (see `controlFor`), never in an alert.
 //
 // For tests and tools: <body data-updates> counts the completed refreshes and
 // <body data-busy> is "true" while one runs; each card's data-state is
-// loading, ready, error or unavailable.
+// loading, ready, error or unavailable (the fit's: idle, fitting, ready or
+// error; a fit is no refresh).
 "use strict";
 
 const $ = (id) => document.getElementById(id);
@@ -277,8 +280,9 @@ function controlFor(view, error) {
   return null;
 }
 
+/** A control's label: its <label>, or a group's (aria-labelledby). */
 function labelOf(control) {
-  const label = control.labels && control.labels[0];
+  const label = (control.labels && control.labels[0]) || document.getElementById(control.getAttribute("aria-labelledby"));
   return label ? label.textContent.trim() : control.id;
 }
 
@@ -313,8 +317,9 @@ function setError(view, error) {
   card.dataset.state = "error";
   const control = controlFor(view, error);
   const status = $(`${view}-status`);
+  const not = view === "fit" ? "Not fitted" : "Not updated";
   if (!control) {
-    status.textContent = `Not updated: ${error.message}`;
+    status.textContent = `${not}: ${error.message}`;
     return;
   }
   // A link to the control, whose note says what is wrong.
@@ -325,7 +330,7 @@ function setError(view, error) {
     e.preventDefault();
     control.focus();
   });
-  status.replaceChildren("Not updated: see ", link, ".");
+  status.replaceChildren(`${not}: see `, link, ".");
 }
 
 function setReady(view, text) {
@@ -374,14 +379,15 @@ const decade = (e) => `10${String(e).replace(/./g, (c) => SUPERSCRIPT[c])}`;
 /**
  * Draws a line chart into `el`: `xs` and `ys` (equal lengths), on a linear
  * or (with `log`) a logarithmic y axis whose floor is six decades below the
- * peak, axes labelled `xLabel` and `yLabel`, and vertical `marks` ({x, label,
- * kind}). Replaces what was drawn before.
+ * peak, axes labelled `xLabel` and `yLabel`, vertical `marks` ({x, label,
+ * kind}) and single `points` ({x, y, kind, title}) drawn over the line.
+ * Replaces what was drawn before.
  */
-function lineChart(el, { xs, ys, xDomain, xLabel, yLabel, log, marks = [] }) {
+function lineChart(el, { xs, ys, xDomain, xLabel, yLabel, log, marks = [], points: dots = [] }) {
   const W = 640, H = 320, L = 66, R = 14, T = 16, B = 46;
   el.replaceChildren();
   const [x0, x1] = xDomain;
-  const peak = Math.max(...ys.filter(Number.isFinite), 0);
+  const peak = Math.max(...ys.filter(Number.isFinite), ...dots.map((d) => d.y).filter(Number.isFinite), 0);
   let y0, y1, yOf, yTicks;
   if (log) {
     const top = Math.ceil(Math.log10(peak > 0 ? peak : 1));
@@ -435,6 +441,10 @@ function lineChart(el, { xs, ys, xDomain, xLabel, yLabel, log, marks = [] }) {
   const base = yOf(y0).toFixed(2);
   svg("path", { class: "area", d: `M${xOf(xs[0]).toFixed(2)},${base}L${points.join("L")}L${xOf(xs[xs.length - 1]).toFixed(2)},${base}Z` }, el);
   svg("path", { class: "curve", d: `M${points.join("L")}` }, el);
+  for (const d of dots) {
+    const dot = svg("circle", { class: `point ${d.kind}`, cx: xOf(d.x).toFixed(2), cy: yOf(d.y).toFixed(2), r: 4.5 }, el);
+    if (d.title) svg("title", {}, dot).textContent = d.title;
+  }
 }
 
 // ---------------------------------------------------------------------------
@@ -772,6 +782,414 @@ function wireDownloads() {
 }
 
 // ---------------------------------------------------------------------------
+// Fit to measurements: POST /v1/fit on an uploaded file, run when asked (it
+// evaluates the scene thousands of times: no preview follows the controls)
+
+/** The aspecular angles /v1/fit predicts that a multi-angle instrument does
+ *  not measure: too near the mirror direction. */
+const NEAR_SPECULAR_DEG = [5, 10];
+/** Names of the fitted parameters (the answer's keys) beyond `metal`. */
+const FIT_PARAMETER_LABELS = {
+  m: "Slope rms m",
+  m_parallel: "Along the strokes m∥",
+  m_perpendicular: "Across the strokes m⊥",
+  stroke_azimuth_deg: "Stroke azimuth σ (°)",
+  varnish_index: "Varnish refractive index",
+  n_scale: "n scale",
+  k_scale: "κ scale",
+};
+
+/** The file chosen, {name, kind, measurements} (the request's), or null. */
+let fitFile = null;
+/** The running fit's AbortController, or null. */
+let fitting = null;
+/** The last fit sent ({request}) and, once it answered, its `answer`. */
+let lastFit = null;
+/** The viewing controls the user has set (`illuminant`, `observer`): only
+ *  those are sent with a fit (see `fitRequest`). The page never sets one by
+ *  an event, so only the user's own changes reach the form's listener. */
+const viewingChosen = new Set();
+
+/** How the file `name` holding `text` is sent: by its extension, else by its
+ *  first character. */
+function fileKind(name, text) {
+  const extension = (/\.([^.]*)$/.exec(name) || ["", ""])[1].toLowerCase();
+  if (extension === "cgats" || extension === "txt") return "cgats";
+  if (extension === "cxf" || extension === "xml") return "cxf";
+  if (extension === "json") return "json";
+  const first = text.trimStart()[0];
+  if (first === "<") return "cxf";
+  return first === "[" || first === "{" ? "json" : "cgats";
+}
+
+/** The request's `measurements` of a file: a document as it is (the server
+ *  reads it and says what is wrong, next to the upload), a JSON list parsed
+ *  here (or the `measurements` of a JSON fit request, e.g. one downloaded). */
+function measurementsOf(kind, text) {
+  if (kind !== "json") return { [kind]: text };
+  const parsed = JSON.parse(text);
+  const isRequest = parsed !== null && typeof parsed === "object" && !Array.isArray(parsed) && "measurements" in parsed;
+  return isRequest ? parsed.measurements : parsed;
+}
+
+const FILE_KINDS = { cgats: "sent as CGATS", cxf: "sent as CxF3", json: "sent as a JSON list" };
+
+async function readFitFile() {
+  const input = $("fit-file");
+  const chosen = input.files[0];
+  fitFile = null;
+  clearFitError();
+  showFitInputs();
+  if (!chosen) return;
+  let text;
+  try {
+    text = await chosen.text();
+  } catch (e) {
+    return setError("fit", fileError(`${chosen.name} could not be read: ${e.message}`));
+  }
+  // Another file chosen meanwhile: that one's reading counts.
+  if (input.files[0] !== chosen) return;
+  const kind = fileKind(chosen.name, text);
+  try {
+    fitFile = { name: chosen.name, kind, measurements: measurementsOf(kind, text) };
+  } catch (e) {
+    setError("fit", fileError(`${chosen.name} is not JSON: ${e.message}`));
+  }
+  showFitInputs();
+}
+
+/** An error of the file found here, shown as the API's would be. */
+function fileError(message) {
+  return { status: 0, code: "bad_file", message, field: "measurements" };
+}
+
+/** The free parameters checked, of those shown (the roughness's by its kind). */
+function fitFree() {
+  return [...document.querySelectorAll("#fit-free input[type=checkbox]")]
+    .filter((box) => box.checked && visible(box))
+    .map((box) => box.value);
+}
+
+/** The /v1/fit request of the inputs: the page's scene as the start (its
+ *  light at the instruments' 45°), the parameters checked, the file's
+ *  measurements; `metal` free means among every metal (no `metals`).
+ *  The viewing: an illuminant or observer the user has set on the page is
+ *  sent, one left as the page loaded is not, so that a file naming its own
+ *  (CGATS's ILLUMINATION_NAME and OBSERVER_ANGLE) is fitted under the viewing
+ *  its values were measured in; a file naming none then gets the API's
+ *  default, D50 and 2°, which are the page's defaults too. */
+function fitRequest() {
+  const body = {
+    scene: scene(MULTIANGLE_INCIDENCE_DEG),
+    free: fitFree(),
+    measurements: fitFile ? fitFile.measurements : null,
+  };
+  for (const id of ["illuminant", "observer"]) if (viewingChosen.has(id)) body[id] = $(id).value;
+  return body;
+}
+
+/** The fit's error with its field as the page's controls name it: the
+ *  scene's (`scene.roughness.m`) are those of every view (`roughness.m`). */
+function fitError(error) {
+  return { ...error, field: error.field && error.field.replace(/^scene\./, "") };
+}
+
+/** Forgets the last fit's error (its inputs changed); its results stay. */
+function clearFitError() {
+  if (!errors.has("fit")) return;
+  setError("fit", null);
+  const answered = Boolean(lastFit && lastFit.answer);
+  $("fit-card").dataset.state = answered ? "ready" : "idle";
+  $("fit-status").textContent = answered ? "The last fit's results" : "Not fitted yet";
+}
+
+/** Enables what the fit's state allows and shows the roughness's choices. */
+function showFitInputs() {
+  const brushed = $("roughness-kind").value === "brushed";
+  $("fit-free-isotropic").hidden = brushed;
+  $("fit-free-brushed").hidden = !brushed;
+  // While a fit runs its inputs stay as sent; the button stops it.
+  const running = fitting !== null;
+  for (const input of $("fit-inputs").querySelectorAll("input")) input.disabled = running;
+  $("fit-run").textContent = running ? "Stop the fit" : "Fit";
+  $("fit-file-name").textContent = fitFile
+    ? `${fitFile.name}, ${FILE_KINDS[fitFile.kind]}.`
+    : "No file: a multi-angle instrument's export (CGATS.17 or CxF3), or a JSON list of measurements.";
+  const answered = Boolean(lastFit && lastFit.answer);
+  $("fit-use").disabled = running || !answered;
+  $("dl-fit-answer").disabled = !answered;
+  $("dl-fit-json").disabled = !lastFit;
+  $("dl-fit-curl").disabled = !lastFit;
+}
+
+/** The Fit button: starts a fit, or stops the one running. The server may
+ *  finish the abandoned one (within its time limit); its answer is dropped. */
+async function runFit() {
+  if (fitting) return fitting.abort();
+  if (!fitFile) return setError("fit", fileError("Choose a file of measurements first."));
+  const request = fitRequest();
+  const controller = new AbortController();
+  fitting = controller;
+  lastFit = { request, answer: lastFit && lastFit.answer };
+  setError("fit", null);
+  $("fit-card").dataset.state = "fitting";
+  $("fit-status").textContent = "Fitting…";
+  const started = performance.now();
+  const seconds = () => ((performance.now() - started) / 1000).toFixed(0);
+  const elapsed = $("fit-elapsed");
+  elapsed.textContent = "0 s";
+  const ticking = setInterval(() => (elapsed.textContent = `${seconds()} s`), 1000);
+  showFitInputs();
+  try {
+    const response = await post("v1/fit", request, controller.signal);
+    if (!response.ok) setError("fit", fitError(await apiError(response)));
+    else showFit(request, await response.json(), performance.now() - started);
+  } catch (e) {
+    if (e.name !== "AbortError") setError("fit", networkError(e));
+    else {
+      $("fit-card").dataset.state = lastFit.answer ? "ready" : "idle";
+      $("fit-status").textContent = `Stopped after ${seconds()} s`;
+    }
+  } finally {
+    clearInterval(ticking);
+    elapsed.textContent = "";
+    fitting = null;
+    showFitInputs();
+  }
+}
+
+/** A ΔE00 (or a spectral RMS) with two decimals, or two significant digits
+ *  below 1 (a good fit's are hundredths or less). */
+function residualText(v) {
+  if (v >= 1 || v === 0) return fixed(v, 2);
+  return fixed(v, Math.min(12, 1 - Math.floor(Math.log10(v))));
+}
+
+/** A fitted value with its uncertainty: both to the uncertainty's second
+ *  significant digit; without one, why (the API's note). */
+function parameterText(p) {
+  if (typeof p.uncertainty === "number" && p.uncertainty > 0) {
+    const digits = Math.max(0, Math.min(12, 1 - Math.floor(Math.log10(p.uncertainty))));
+    return `${fixed(p.value, digits)} ± ${fixed(p.uncertainty, digits)}`;
+  }
+  return `${format(p.value)} (uncertainty ${p.uncertainty_note || "none"})`;
+}
+
+function parameterLabel(name) {
+  const layer = /^layer_optical_depth_(\d+)nm$/.exec(name);
+  if (layer) return `Layer τ, coefficient at ${layer[1]} nm`;
+  return FIT_PARAMETER_LABELS[name] || name;
+}
+
+/** The name of metal `id` as the material list gives it. */
+function metalName(id) {
+  const option = [...$("material").options].find((o) => o.value === id);
+  return option ? option.textContent : id;
+}
+
+/** The fitted scene's material, as text. */
+function materialText(material) {
+  if (material.metal) return metalName(material.metal);
+  if (typeof material.n === "number") return `n + iκ = ${format(material.n)} + ${format(material.k)}i`;
+  return "a table of n and κ (the metal's, scaled)";
+}
+
+/** A <dl>'s rows from [term, description, attributes of the dd] lists. */
+function definitions(rows) {
+  return rows.flatMap(([term, description, attrs = {}]) => [make("dt", { text: term }), make("dd", { ...attrs, text: description })]);
+}
+
+function showFitSummary(request, answer) {
+  const de = answer.de2000 || answer.spectral_rms;
+  const deName = answer.de2000 ? "ΔE00" : "Spectral RMS";
+  const metal = answer.scene.material.metal;
+  const rows = [
+    ["Material", materialText(answer.scene.material), { id: "fit-metal", "data-metal": metal || null }],
+    [
+      deName,
+      `rms ${residualText(de.rms)}, mean ${residualText(de.mean)}, max ${residualText(de.max)}`,
+      { id: "fit-de", "data-max": residualText(de.max) },
+    ],
+    [
+      "Ended",
+      `${answer.converged ? "converged" : "not converged"}: ${answer.termination} (${answer.iterations} iterations, ${answer.evaluations} evaluations, ${answer.starts} starts)`,
+      { id: "fit-termination" },
+    ],
+    ["Viewing", `${answer.illuminant}, ${answer.observer.replace("_", " ")}°${request.illuminant || request.observer ? "" : " (the file's, or the default)"}`],
+  ];
+  const tried = (answer.metals_tried || []).filter((t) => typeof t.rms === "number").sort((a, b) => a.rms - b.rms);
+  if (tried.length > 1) {
+    const next = tried.find((t) => t.metal !== metal) || tried[1];
+    rows.push(["Metals tried", `${answer.metals_tried.length}; the next best ${metalName(next.metal)}, RMS ${residualText(next.rms)}`]);
+  }
+  $("fit-summary").replaceChildren(...definitions(rows));
+  const parameters = Object.entries(answer.parameters).filter(([name]) => name !== "metal");
+  $("fit-parameters").replaceChildren(
+    ...definitions(parameters.map(([name, p]) => [parameterLabel(name), parameterText(p), { "data-parameter": name }])),
+  );
+}
+
+function showResiduals(answer) {
+  const spectral = !answer.de2000;
+  $("fit-residual-kind").textContent = spectral ? "RMS β" : "ΔE00";
+  const lab = (v) => (v ? v.map((x) => fixed(x, 2)) : ["–", "–", "–"]);
+  $("fit-residuals").replaceChildren(
+    ...answer.residuals.map((r) =>
+      make(
+        "tr",
+        {},
+        make("th", { scope: "row", text: r.name }),
+        make("td", { text: fixed(r.aspecular_deg, 1) }),
+        make("td", { text: fixed(r.azimuth_deg, 1) }),
+        ...lab(r.measured_lab).map((v) => make("td", { text: v })),
+        ...lab(r.predicted_lab).map((v) => make("td", { text: v })),
+        make("td", { text: residualText(spectral ? r.spectral_rms : r.de2000) }),
+      ),
+    ),
+  );
+}
+
+/** L* over γ: the prediction's eight angles as the line (5° and 10°, which
+ *  no instrument measures, hollow and marked), the measurements as points
+ *  (hollow when in another plane than the prediction's: 45°, its azimuth). */
+function showFitChart(answer) {
+  const { predicted, residuals } = answer;
+  const inPlane = (r) => r.incidence_deg === predicted.incidence_deg && r.azimuth_deg === predicted.azimuth_deg;
+  const measured = residuals.filter((r) => r.measured_lab);
+  const xs = predicted.results.map((r) => r.aspecular_deg);
+  const all = [...xs, ...measured.map((r) => r.aspecular_deg)];
+  lineChart($("fit-chart"), {
+    xs,
+    ys: predicted.results.map((r) => r.lab[0]),
+    xDomain: [Math.min(...all) - 5, Math.max(...all) + 5],
+    xLabel: `aspecular angle γ (°), at ${predicted.incidence_deg}° incidence`,
+    yLabel: "L*",
+    log: false,
+    marks: NEAR_SPECULAR_DEG.map((x, i) => ({ x, label: i ? "beyond the instrument" : "", kind: "beyond" })),
+    points: [
+      ...predicted.results.map((r) => ({
+        x: r.aspecular_deg,
+        y: r.lab[0],
+        kind: NEAR_SPECULAR_DEG.includes(r.aspecular_deg) ? "predicted beyond" : "predicted",
+        title: `γ ${r.aspecular_deg}°: L* ${fixed(r.lab[0], 2)} predicted`,
+      })),
+      ...measured.map((r) => ({
+        x: r.aspecular_deg,
+        y: r.measured_lab[0],
+        kind: inPlane(r) ? "measured" : "measured other-plane",
+        title: `${r.name}: L* ${fixed(r.measured_lab[0], 2)} measured, ${fixed(r.predicted_lab[0], 2)} predicted`,
+      })),
+    ],
+  });
+  $("fit-chart-caption").textContent =
+    `L* measured (points${measured.every(inPlane) ? "" : "; hollow: another plane"}) and predicted by the fitted scene (the line, at φ ${predicted.azimuth_deg}°), ` +
+    `flop index ${predicted.flop_index === null ? "undefined" : fixed(predicted.flop_index, 2)}. 5° and 10° from the mirror (hollow) are beyond a multi-angle instrument.`;
+}
+
+function showFit(request, answer, ms) {
+  lastFit = { request, answer };
+  showFitSummary(request, answer);
+  showResiduals(answer);
+  showFitChart(answer);
+  for (const id of ["fit-results", "fit-plot", "fit-table"]) $(id).hidden = false;
+  $("fit-use-note").textContent = "";
+  setReady("fit", `${answer.residuals.length} measurements, ${(ms / 1000).toFixed(1)} s`);
+}
+
+/** Shows the fitted material; what the controls cannot hold, as a sentence. */
+function loadMaterial(material) {
+  if (material.metal) {
+    if (![...$("material").options].some((o) => o.value === material.metal))
+      return `The metal ${material.metal} is not in the page's list of metals: the material is unchanged.`;
+    $("material").value = material.metal;
+    return null;
+  }
+  if (typeof material.n === "number" && typeof material.k === "number") {
+    $("material").value = CONSTANT;
+    setBox($("n"), material.n);
+    setBox($("k"), material.k);
+    return null;
+  }
+  return "The fitted material is a table of n and κ (the metal's, scaled), which the material control cannot hold: it is unchanged (the fit's answer, downloaded, has the table).";
+}
+
+function loadRoughness(r) {
+  if (typeof r.m === "number") {
+    $("roughness-kind").value = "isotropic";
+    setBox($("m"), r.m);
+    return;
+  }
+  $("roughness-kind").value = "brushed";
+  setBox($("m-par"), r.m_parallel);
+  setBox($("m-perp"), r.m_perpendicular);
+  setBox($("stroke"), typeof r.stroke_azimuth_deg === "number" ? r.stroke_azimuth_deg : 0);
+}
+
+/** Shows the fitted varnish and its layers (the page's own layers are part
+ *  of it: the fit adds its layer after them); what the controls cannot
+ *  hold, as sentences. */
+function loadVarnish(v) {
+  $("varnish-on").checked = Boolean(v);
+  if (!v) return [];
+  const notes = [];
+  if (typeof v.index === "number") setBox($("varnish-index"), v.index);
+  else notes.push("The varnish's index is not a constant, which the page cannot show: it is unchanged.");
+  const layers = v.layers || [];
+  clearLayers();
+  layers.slice(0, MAX_LAYERS).forEach((layer, i) => {
+    const thinned = addLayer(layer.optical_depth);
+    if (thinned)
+      notes.push(
+        `Layer ${i + 1}'s table of ${thinned.of} wavelengths is shown as ${thinned.rows} rows (linear in between), ` +
+          `its τ up to ${format(thinned.off)} from the fitted table's.`,
+      );
+  });
+  if (layers.length > MAX_LAYERS) notes.push(`The page holds ${MAX_LAYERS} layers; the fitted scene has ${layers.length}.`);
+  return notes;
+}
+
+/** Loads the fitted scene into the controls, so that every view shows the
+ *  fitted surface: its material, roughness and varnish with its layers (what
+ *  a fit changes; the light, the model and the inks are the page's, which
+ *  the fit started from), and the viewing it was fitted under (the
+ *  instrument's, so that the swatches compare with the file). */
+function useFittedScene() {
+  if (!lastFit || !lastFit.answer) return;
+  const { scene: fitted, illuminant, observer } = lastFit.answer;
+  const notes = [loadMaterial(fitted.material), loadRoughness(fitted.roughness), ...loadVarnish(fitted.varnish)].filter(Boolean);
+  // Not the user's choice: a later fit still lets its file's viewing win.
+  $("illuminant").value = illuminant;
+  $("observer").value = observer;
+  showSections();
+  schedule();
+  $("fit-use-note").textContent = notes.length
+    ? `Loaded, but: ${notes.join(" ")}`
+    : "Loaded: the picture, the curve and the swatches show the fitted surface.";
+}
+
+function wireFit() {
+  $("fit-file").addEventListener("change", readFitFile);
+  $("fit-free").addEventListener("change", clearFitError);
+  $("fit-run").addEventListener("click", runFit);
+  $("fit-use").addEventListener("click", useFittedScene);
+  $("dl-fit-answer").addEventListener("click", () => {
+    const json = JSON.stringify(lastFit.answer, null, 2) + "\n";
+    save(new Blob([json], { type: "application/json" }), "glint-fit-answer.json");
+  });
+  // The request of the last fit sent (which the answer shown is of, unless
+  // that one failed or was stopped).
+  $("dl-fit-json").addEventListener("click", () => {
+    const json = JSON.stringify(lastFit.request, null, 2) + "\n";
+    save(new Blob([json], { type: "application/json" }), "glint-fit.json");
+  });
+  $("dl-fit-curl").addEventListener("click", () => {
+    const sh = `#!/bin/sh\n${curlCommand("fit", lastFit.request)}\n`;
+    save(new Blob([sh], { type: "text/x-shellscript" }), "glint-fit.sh");
+  });
+  showFitInputs();
+}
+
+// ---------------------------------------------------------------------------
 // Absorbing layers and inks: lists the user adds to and removes from
 
 /** The layers under the varnish and the inks, in order: each
@@ -780,6 +1198,8 @@ const layerItems = [];
 const inkItems = [];
 const MAX_LAYERS = 16;
 const MAX_INKS = 8;
+/** The most rows a spectrum's table editor holds (a short table to type). */
+const MAX_TABLE_ROWS = 16;
 /** A new spectrum's wavelengths: the colour grid's ends and two between. */
 const TABLE_NM = [380, 500, 600, 780];
 /** Makes each new control's id unique (never reused after a removal). */
@@ -813,8 +1233,8 @@ function sliderField(id, label, { min, max, step, value, sliderMax }) {
 /**
  * A spectral value edited as a constant (a slider and a box) or as a table
  * of wavelength/value rows: `read()` gives the number or
- * {wavelengths_nm, values} the API takes; `fields(path)` names its controls
- * for the errors of `path`.
+ * {wavelengths_nm, values} the API takes, `write(value)` shows one;
+ * `fields(path)` names its controls for the errors of `path`.
  */
 function spectrumEditor(id, label, { max, sliderMax, step, value, table }) {
   const form = make(
@@ -846,7 +1266,7 @@ function spectrumEditor(id, label, { max, sliderMax, step, value, table }) {
   };
   TABLE_NM.forEach((nm, i) => addRow(nm, table[i]));
   const rowCount = () => {
-    more.disabled = rows.children.length >= 16;
+    more.disabled = rows.children.length >= MAX_TABLE_ROWS;
     fewer.disabled = rows.children.length <= 2;
   };
   more.addEventListener("click", () => {
@@ -879,6 +1299,22 @@ function spectrumEditor(id, label, { max, sliderMax, step, value, table }) {
       const n = (v) => (Number.isFinite(v) ? v : null);
       return { wavelengths_nm: cells.map((c) => n(c[0])), values: cells.map((c) => n(c[1])) };
     },
+    /** Shows `value` as `read` gives it (a fitted scene's, say). A table of
+     *  more rows than the editor holds is thinned (`thinTable`): returns
+     *  {rows, of, off} then, how far the rows shown are from it; else null. */
+    write(value) {
+      if (typeof value === "number") {
+        form.value = "constant";
+        setBox(constant.box, value);
+        return null;
+      }
+      form.value = "table";
+      const { keep, off } = thinTable(value.wavelengths_nm, value.values, MAX_TABLE_ROWS);
+      rows.replaceChildren();
+      for (const i of keep) addRow(value.wavelengths_nm[i], value.values[i]);
+      rowCount();
+      return keep.length < value.values.length ? { rows: keep.length, of: value.values.length, off } : null;
+    },
     /** Shows the chosen form and names the controls of `path` (the whole
      *  value on the box, or on the form's select with a table, whose rows
      *  own their entries); `extra` are further fields for the select. */
@@ -904,10 +1340,34 @@ function itemHead(key, onRemove) {
   return { head: make("div", { class: "item-head" }, title, remove), title, remove };
 }
 
-function addLayer() {
-  if (layerItems.length >= MAX_LAYERS) return;
+/** The rows that show a table (wavelengths `ws`, values `vs`) in at most
+ *  `max` rows: both ends, then, again and again, the entry farthest from the
+ *  line through the rows kept (the API reads a table linearly in between).
+ *  `off`: the largest difference left (0 when the rows are the table). */
+function thinTable(ws, vs, max) {
+  const keep = vs.length <= max ? vs.map((_, i) => i) : [0, vs.length - 1];
+  const gap = (i) => {
+    const k = keep.findIndex((j) => j >= i);
+    if (keep[k] === i) return 0;
+    const [a, b] = [keep[k - 1], keep[k]];
+    return Math.abs(vs[i] - (vs[a] + ((ws[i] - ws[a]) / (ws[b] - ws[a])) * (vs[b] - vs[a])));
+  };
+  const farthest = () => vs.reduce((far, _, i) => (gap(i) > far.off ? { i, off: gap(i) } : far), { i: -1, off: 0 });
+  for (let far = farthest(); keep.length < max && far.off > 1e-12; far = farthest()) {
+    keep.push(far.i);
+    keep.sort((a, b) => a - b);
+  }
+  return { keep, off: farthest().off };
+}
+
+/** Adds a layer under the varnish, of optical depth `depth` (a number or a
+ *  table, as the API takes it: a fitted scene's) or else the editor's
+ *  default, which then takes the focus (the user asked for it). Returns what
+ *  the editor's `write` says. */
+function addLayer(depth) {
+  if (layerItems.length >= MAX_LAYERS) return null;
   const key = `layer-${nextKey++}`;
-  const depth = spectrumEditor(`${key}-depth`, "Optical depth τ", {
+  const editor = spectrumEditor(`${key}-depth`, "Optical depth τ", {
     max: 1000,
     sliderMax: 3,
     step: 0.01,
@@ -915,13 +1375,20 @@ function addLayer() {
     // A yellow lacquer: absorbs the blue.
     table: [1.4, 0.25, 0.05, 0.02],
   });
-  const item = { key, depth };
+  const item = { key, depth: editor };
   const { head, title, remove } = itemHead(key, () => removeItem(layerItems, item, $("add-layer")));
-  Object.assign(item, { title, remove, root: make("li", { class: "item", id: key }, head, depth.root) });
+  Object.assign(item, { title, remove, root: make("li", { class: "item", id: key }, head, editor.root) });
+  const written = depth === undefined ? null : editor.write(depth);
   layerItems.push(item);
   $("layers").append(item.root);
   changedItems();
-  depth.root.querySelector("select").focus();
+  if (depth === undefined) editor.root.querySelector("select").focus();
+  return written;
+}
+
+/** Removes every layer (before a fitted scene's are shown). */
+function clearLayers() {
+  for (const item of layerItems.splice(0)) item.root.remove();
 }
 
 /** A name no ink has yet. */
@@ -1078,6 +1545,14 @@ function showSections() {
   // The metal's provenance (unless the list failed: then that message).
   const option = $("material").selectedOptions[0];
   if (!errors.has("metals")) $("metal-info").textContent = (option && option.dataset.info) || "";
+  showFitInputs();
+}
+
+/** Sets number box `box` to `value` as if typed: its slider follows, and (in
+ *  the page) the form's listener refreshes the views. */
+function setBox(box, value) {
+  box.value = String(value);
+  box.dispatchEvent(new Event("input", { bubbles: true }));
 }
 
 /** Couples each slider to its number box (`data-for`); a `data-log="lo hi"`
@@ -1142,7 +1617,8 @@ async function start() {
   indexFields();
   wireSliders();
   wireDownloads();
-  $("add-layer").addEventListener("click", addLayer);
+  wireFit();
+  $("add-layer").addEventListener("click", () => addLayer());
   $("add-ink").addEventListener("click", addInk);
   const form = $("controls");
   // Enter in a box must not submit (and reload) the page.
@@ -1151,6 +1627,10 @@ async function start() {
   // committed (some, and WebDriver, only `change` for a select): both
   // schedule, and `schedule` skips what changes nothing.
   const changed = (e) => {
+    if (e.target.id === "illuminant" || e.target.id === "observer") viewingChosen.add(e.target.id);
+    // A fit's error about the scene is the old scene's.
+    const fitError = errors.get("fit");
+    if (fitError && form.contains(controlFor("fit", fitError))) clearFitError();
     showSections();
     if (e.target.id === "log-scale") return e.type === "change" && drawCurve();
     // A new key: the metals again (they may have failed for the old one),
