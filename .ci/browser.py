@@ -696,7 +696,8 @@ def main():
         ensure(metal.get_attribute("data-metal") == "au" and "(au)" in metal.text, f"the metal shown: {metal.text!r}")
         # The request the page sent is the one this script builds; the API's
         # answer to it has the ΔE00 max the page shows.
-        with open(EXPORT, encoding="utf-8") as f:
+        # As it is, CRLF and all (the file input sends the bytes).
+        with open(EXPORT, encoding="utf-8", newline="") as f:
             export = f.read()
         request = json.loads(download("dl-fit-json", "glint-fit.json"))
         want = page.fit_request({"cgats": export})
