@@ -889,9 +889,12 @@ function fitRequest() {
 }
 
 /** The fit's error with its field as the page's controls name it: the
- *  scene's (`scene.roughness.m`) are those of every view (`roughness.m`). */
+ *  scene's (`scene.roughness.m`) are those of every view (`roughness.m`),
+ *  in the message too, which is then the views' own (shown once). */
 function fitError(error) {
-  return { ...error, field: error.field && error.field.replace(/^scene\./, "") };
+  if (!error.field || !error.field.startsWith("scene.")) return error;
+  const field = error.field.slice("scene.".length);
+  return { ...error, field, message: error.message.split(error.field).join(field) };
 }
 
 /** Forgets the last fit's error (its inputs changed); its results stay. */
