@@ -516,6 +516,19 @@ async fn refusals_name_the_field() {
             "measurements",
             "must be",
         ),
+        (
+            with("/scene/roughness/m", json!(-1)),
+            "scene.roughness.m",
+            "m must be > 0",
+        ),
+        (
+            with(
+                "/scene/light",
+                json!({"type": "extended", "incidence_range_deg": [20, 30]}),
+            ),
+            "measurements[0].incidence_deg",
+            "within light.incidence_range_deg",
+        ),
     ];
     for (body, field, words) in cases {
         let (status, answer) = app.post("/v1/fit", &body).await;

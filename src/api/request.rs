@@ -649,7 +649,7 @@ pub fn parse_wavelengths(v: &Value, max: usize) -> Result<Vec<f64>, ApiError> {
 
 /// Checks the light against the geometries: each incidence within an
 /// extended source's range, below 90° for a point source.
-fn check_light_geometry(light: &Light, geometries: &[Geometry]) -> Result<(), ApiError> {
+pub(crate) fn check_light_geometry(light: &Light, geometries: &[Geometry]) -> Result<(), ApiError> {
     for (i, g) in geometries.iter().enumerate() {
         match *light {
             Light::Extended(source) if !source.contains_incidence(g.incidence_deg()) => {

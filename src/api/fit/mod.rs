@@ -28,7 +28,8 @@ use super::error::ApiError;
 use super::json::{choice, parse_body, Obj, Value};
 use super::limits::Limits;
 use super::request::{
-    build_job_with, estimated_work, parse_scene, parse_wavelengths, Material, Scene, SCENE_KEYS,
+    build_job_with, check_light_geometry, estimated_work, parse_scene, parse_wavelengths, Material,
+    Scene, SCENE_KEYS,
 };
 use crate::color::cie::{Observer, StandardIlluminant};
 use crate::color::cielab::xyz_to_lab;
@@ -209,7 +210,7 @@ fn prepare(
         "scene",
     )?;
     scene_obj.only(&SCENE_KEYS)?;
-    let scene = parse_scene(&scene_obj, db)?;
+    let scene = parse_scene(&scene_obj, db).map_err(in_scene)?;
     let scene_json: Json = serde_json::from_slice::<Json>(bytes)
         .ok()
         .and_then(|mut v| v.get_mut("scene").map(Json::take))
@@ -236,6 +237,19 @@ fn prepare(
         }
     };
     check_data(&measurements, &free, objective, &viewing)?;
+    // The light against each measurement's incidence (an extended source's
+    // range), named as the measurement.
+    let geometries = planes_of(&measurements)?;
+    let mut all = vec![Geometry::new_unchecked(0.0, 0.0, 0.0); measurements.len()];
+    for plane in &geometries {
+        for (&i, g) in plane.indices.iter().zip(&plane.geometries) {
+            all[i] = *g;
+        }
+    }
+    check_light_geometry(&scene.light, &all).map_err(|mut e| {
+        e.field = e.field.map(|f| f.replacen("geometry", "measurements", 1));
+        e
+    })?;
     Ok(Prepared {
         scene,
         scene_json,
@@ -246,6 +260,17 @@ fn prepare(
         viewing,
         max_evaluations,
     })
+}
+
+/// An error of the scene's own fields, named under `scene` as the request
+/// has them (the scene's parser names some from the scene's root).
+fn in_scene(mut e: ApiError) -> ApiError {
+    if let Some(f) = &e.field {
+        if !f.starts_with("scene") {
+            e.field = Some(format!("scene.{f}"));
+        }
+    }
+    e
 }
 
 /// The materials to try: every listed (or database) metal with `metal`
@@ -507,7 +532,8 @@ impl Context<'_> {
                 Some(terms.clone()),
                 self.limits,
                 false,
-            )?;
+            )
+            .map_err(in_scene)?;
             let (results, _) = colors(
                 &request.job,
                 self.fits,
