@@ -1,7 +1,7 @@
 //! `POST /v1/color` and `POST /v1/multiangle` (openapi/glint.yaml): the request parsed
 //! into the colour domain ([`crate::color::viewing`]), the engine's job
-//! built with the request's limits, and the answer as JSON (here) or
-//! CGATS.17 ([`crate::formats::cgats`]).
+//! built with the request's limits, and the answer as JSON (here),
+//! CGATS.17 ([`crate::formats::cgats`]) or CxF3 ([`crate::formats::cxf`]).
 
 use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, OnceLock};
@@ -24,12 +24,13 @@ use crate::color::multiangle::{
     flop_index, observation_of_aspecular, ASPECULAR_DEG, INCIDENCE_DEG,
 };
 use crate::color::tristimulus::{Illuminant, Method, TristimulusWeights, WeightsError};
-use crate::color::viewing::{colors, ColorResult, Needed, Rendering, Viewing};
+use crate::color::viewing::{colors, default_color_grid, ColorResult, Needed, Rendering, Viewing};
 use crate::color::ViewingCache;
 use crate::engine::{FitCache, Plan};
-use crate::formats::cgats::{color_table, multiangle_table};
+use crate::formats::cgats::{color_table, iso8601_utc, multiangle_table};
+use crate::formats::cxf::{self, cxf_grid, CXF_INCREMENTS_NM, MAX_OBJECTS};
 use crate::model::Geometry;
-use crate::spectral::{check_table, Database};
+use crate::spectral::{arange, check_table, Database};
 
 /// Response format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -38,6 +39,8 @@ pub enum Format {
     Json,
     /// application/x-cgats (CGATS.17 text).
     Cgats,
+    /// application/xml (a CxF3 document; the spectrum is always evaluated).
+    Cxf,
 }
 
 /// The colour routes' cache ([`crate::api::AppState`] owns one): the colour
@@ -129,7 +132,27 @@ pub(super) fn parse_illuminant(v: Option<&Value>) -> Result<Illuminant, ApiError
     }
 }
 
-fn parse_viewing(obj: &Obj, limits: &Limits, cache: &ColorCache) -> Result<Viewing, ApiError> {
+/// The grid of a CxF answer without `wavelengths_nm`: the JSON default's
+/// range and, when its step is none CxF3 allows (the 4 nm of most
+/// illuminants), the largest allowed step below it (2 nm, whose ΔE00 is
+/// within the default's bound: BENCHMARKS.md, "Colour").
+fn cxf_default_grid(illuminant: &Illuminant, method: Method) -> Vec<f64> {
+    let (start, stop, step) = default_color_grid(illuminant, method);
+    let step = CXF_INCREMENTS_NM
+        .iter()
+        .rev()
+        .map(|&s| f64::from(s))
+        .find(|&s| s <= step)
+        .unwrap_or(1.0);
+    arange(start, stop, step)
+}
+
+fn parse_viewing(
+    obj: &Obj,
+    limits: &Limits,
+    cache: &ColorCache,
+    format: Format,
+) -> Result<Viewing, ApiError> {
     let illuminant = parse_illuminant(obj.get("illuminant"))?;
     let observer = match obj.opt_choice("observer", &["CIE1931_2", "CIE1964_10"])? {
         Some("CIE1964_10") => Observer::Cie1964,
@@ -141,8 +164,17 @@ fn parse_viewing(obj: &Obj, limits: &Limits, cache: &ColorCache) -> Result<Viewi
     };
     let listed = match obj.get("wavelengths_nm") {
         Some(v) => Some(parse_wavelengths(v, limits.max_wavelengths)?),
+        None if format == Format::Cxf => Some(cxf_default_grid(&illuminant, method)),
         None => None,
     };
+    if format == Format::Cxf {
+        // Written as they are: a grid CxF3 cannot hold is refused, never
+        // resampled.
+        if let Some(w) = &listed {
+            cxf_grid(w)
+                .map_err(|m| ApiError::invalid("wavelengths_nm", format!("format cxf: {m}")))?;
+        }
+    }
     Viewing::new(illuminant, observer, method, listed, cache).map_err(|e| {
         let field = match e {
             WeightsError::IlluminantRange(..) | WeightsError::Dark => "illuminant",
@@ -419,8 +451,10 @@ pub fn prepare_color(
         obj.required("geometry", "a list of geometries or a scan")?,
         limits.max_geometries,
     )?;
-    let viewing = parse_viewing(&obj, limits, cache)?;
-    let include_spectrum = include_spectrum(&map)?;
+    let viewing = parse_viewing(&obj, limits, cache, format)?;
+    // A CxF3 document always carries the spectrum.
+    let include_spectrum = include_spectrum(&map)? || format == Format::Cxf;
+    check_cxf_size(format, &viewing, geometries.len(), limits)?;
     Ok(PreparedColor {
         kind: ColorKind::Color,
         scene,
@@ -446,7 +480,8 @@ pub fn prepare_multiangle(
         &["wavelengths_nm", "illuminant", "observer", "method"],
     ])?;
     let scene = parse_scene(&obj, db)?;
-    let viewing = parse_viewing(&obj, limits, cache)?;
+    let viewing = parse_viewing(&obj, limits, cache, format)?;
+    check_cxf_size(format, &viewing, ASPECULAR_DEG.len(), limits)?;
     let geometries: Vec<Geometry> = ASPECULAR_DEG
         .iter()
         .map(|&g| {
@@ -461,9 +496,40 @@ pub fn prepare_multiangle(
         scene,
         geometries,
         viewing,
-        include_spectrum: false,
+        include_spectrum: format == Format::Cxf,
         format,
     })
+}
+
+/// Refuses (413, before any work) a CxF answer larger than its bounds: at
+/// most [`MAX_OBJECTS`] geometries (what [`cxf::read_measurements`] reads
+/// back), and a custom SPD, which every ColorSpecification repeats, of at
+/// most `limits.max_samples` points over all of them.
+fn check_cxf_size(
+    format: Format,
+    viewing: &Viewing,
+    objects: usize,
+    limits: &Limits,
+) -> Result<(), ApiError> {
+    if format != Format::Cxf {
+        return Ok(());
+    }
+    if objects > MAX_OBJECTS {
+        return Err(ApiError::too_large(format!(
+            "format cxf: the request has {objects} geometries; a CxF3 answer holds at most {MAX_OBJECTS} (one Object each); ask for JSON for more"
+        )));
+    }
+    if let Illuminant::Custom { wavelengths_nm, .. } = &viewing.illuminant {
+        let points = objects.saturating_mul(wavelengths_nm.len());
+        if points > limits.max_samples {
+            return Err(ApiError::too_large(format!(
+                "format cxf: the custom illuminant's {} points are written in each of the {objects} ColorSpecifications ({points} in all); at most {} are allowed: fewer geometries or fewer SPD points",
+                wavelengths_nm.len(),
+                limits.max_samples
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// Which colour endpoint a prepared request answers.
@@ -535,6 +601,9 @@ impl PreparedColor {
             (ColorKind::Color, Format::Cgats) => color_table(&viewing, &results, include_spectrum)
                 .to_text()
                 .into_bytes(),
+            (ColorKind::Color, Format::Cxf) => {
+                cxf_bytes(cxf::color_document(&viewing, &results, &now_utc()))?
+            }
             (ColorKind::Multiangle, _) => {
                 let l_at = |gamma: f64| {
                     results[ASPECULAR_DEG.iter().position(|&g| g == gamma).unwrap()].lab[0]
@@ -566,11 +635,31 @@ impl PreparedColor {
                     Format::Cgats => multiangle_table(&viewing, &results, fi)
                         .to_text()
                         .into_bytes(),
+                    Format::Cxf => {
+                        cxf_bytes(cxf::multiangle_document(&viewing, &results, fi, &now_utc()))?
+                    }
                 }
             }
         };
         Ok((bytes, format))
     }
+}
+
+/// The current time as xs:dateTime, UTC (the CreationDate of a CxF answer).
+fn now_utc() -> String {
+    let now = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    iso8601_utc(now)
+}
+
+/// A CxF document's bytes; the writer's refusal (a number that is not
+/// finite: a defect, never the request's) is logged and answered 500.
+fn cxf_bytes(document: Result<String, String>) -> Result<Vec<u8>, ApiError> {
+    document.map(String::into_bytes).map_err(|cause| {
+        tracing::error!(%cause, "CxF document refused by its writer");
+        ApiError::internal()
+    })
 }
 
 /// Answers a /v1/color body with caches of its own (one-off answers:

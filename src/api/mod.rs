@@ -565,6 +565,7 @@ fn content_type(format: color::Format) -> &'static str {
     match format {
         color::Format::Json => "application/json",
         color::Format::Cgats => "application/x-cgats; charset=utf-8",
+        color::Format::Cxf => "application/xml; charset=utf-8",
     }
 }
 

@@ -136,13 +136,17 @@ pub(super) fn render_format(headers: &HeaderMap, uri: &Uri) -> Result<RenderForm
     )
 }
 
-/// `?format=cgats` or `Accept: application/x-cgats` for the colour routes.
+/// `?format=cgats` or `Accept: application/x-cgats`, `?format=cxf` or
+/// `Accept: application/xml` (CxF3) for the colour routes.
 pub(super) fn negotiate(headers: &HeaderMap, uri: &Uri) -> Result<color::Format, ApiError> {
     requested_format(
         headers,
         uri,
         ("json", color::Format::Json),
-        &[("cgats", "application/x-cgats", color::Format::Cgats)],
+        &[
+            ("cgats", "application/x-cgats", color::Format::Cgats),
+            ("cxf", "application/xml", color::Format::Cxf),
+        ],
     )
 }
 
