@@ -464,9 +464,13 @@ pub fn write_document(doc: &CxfDocument) -> Result<String, String> {
             );
             x.leaf("cc:CreationDate", &[], &doc.created);
             if !fit.all() {
-                x.leaf("cc:Comment", &[], &out_of_range_comment(object, fit));
+                x.leaf("cc:Comment", &[], &out_of_range_comment(object, fit, &id));
             }
-            x.open("cc:ColorValues", &[]);
+            // ColorValues is optional, but not empty.
+            let any = fit.spectrum || fit.lab || fit.xyz;
+            if any {
+                x.open("cc:ColorValues", &[]);
+            }
             if fit.spectrum {
                 let list: Vec<String> = object.spectrum.iter().map(|&r| num(r)).collect();
                 x.leaf(
@@ -481,7 +485,9 @@ pub fn write_document(doc: &CxfDocument) -> Result<String, String> {
             if fit.xyz {
                 x.triple("cc:ColorCIEXYZ", ["X", "Y", "Z"], &object.xyz, &r);
             }
-            x.close("cc:ColorValues");
+            if any {
+                x.close("cc:ColorValues");
+            }
             x.open("cc:TagCollection", &[("Name", "Glint geometry")]);
             for (name, v) in ["incidence_deg", "observation_deg", "azimuth_deg"]
                 .iter()
@@ -545,29 +551,39 @@ pub fn write_document(doc: &CxfDocument) -> Result<String, String> {
     Ok(x.out)
 }
 
-/// What an Object's Comment says of the values written in CustomResources.
-fn out_of_range_comment(object: &CxfObject, fit: &Fits) -> String {
+/// What an Object's Comment says of its values written in CustomResources
+/// (the Object `id`), with the ranges they leave.
+fn out_of_range_comment(object: &CxfObject, fit: &Fits, id: &str) -> String {
     let mut parts = Vec::new();
     if !fit.spectrum {
-        let peak = object.spectrum.iter().cloned().fold(f64::MIN, f64::max);
-        let low = object.spectrum.iter().cloned().fold(f64::MAX, f64::min);
+        let low = object
+            .spectrum
+            .iter()
+            .cloned()
+            .fold(f64::INFINITY, f64::min);
+        let peak = object
+            .spectrum
+            .iter()
+            .cloned()
+            .fold(f64::NEG_INFINITY, f64::max);
         parts.push(format!(
-            "the reflectance factors (radiance factors, {} to {}) leave the CxF3 reflectance range (above -0.1, below 3.0), so the spectrum",
+            "the spectrum (reflectance factors {} to {}; CxF3 allows above -0.1 and below 3.0)",
             num(low),
             num(peak)
         ));
     }
     if !fit.lab {
         parts.push(format!(
-            "L* = {} is below 0, so the CIELAB value",
+            "CIELAB (L* = {}; CxF3 allows L* >= 0)",
             num(object.lab[0])
         ));
     }
     if !fit.xyz {
-        parts.push("an XYZ component is below 0, so the XYZ value".to_string());
+        let [x, y, z] = object.xyz.map(num);
+        parts.push(format!("XYZ ({x}, {y}, {z}; CxF3 allows X, Y, Z >= 0)"));
     }
     format!(
-        "Out of the CxF3 core ranges: {} is in CustomResources (namespace {GLINT_NAMESPACE}, OutOfRangeValues/Object[@Id]) instead.",
+        "Outside the CxF3 core ranges, so written in CustomResources (namespace {GLINT_NAMESPACE}, OutOfRangeValues/Object[@Id='{id}']) instead: {}.",
         parts.join("; ")
     )
 }
@@ -1918,6 +1934,265 @@ mod tests {
             let noise: Vec<u8> = (0..next() % 200).map(|_| next() as u8).collect();
             let _ = read_measurements(&noise);
         }
+    }
+
+    #[test]
+    fn cxf_grids() {
+        let grid = |start: f64, stop: f64, step: f64| {
+            cxf_grid(&crate::spectral::arange(start, stop, step))
+        };
+        assert_eq!(
+            grid(380.0, 780.0, 10.0),
+            Ok(CxfGrid {
+                start_nm: 380,
+                increment_nm: 10
+            })
+        );
+        assert_eq!(
+            grid(360.0, 830.0, 1.0),
+            Ok(CxfGrid {
+                start_nm: 360,
+                increment_nm: 1
+            })
+        );
+        assert_eq!(
+            grid(400.0, 700.0, 20.0),
+            Ok(CxfGrid {
+                start_nm: 400,
+                increment_nm: 20
+            })
+        );
+        for (bad, part) in [
+            (grid(380.0, 780.0, 4.0), "steps by 4 nm"),
+            (grid(380.0, 780.0, 2.5), "steps by 2.5 nm"),
+            (grid(380.5, 780.0, 5.0), "starts at 380.5 nm"),
+            (grid(355.0, 780.0, 5.0), "starts at 355 nm"),
+            (grid(410.0, 780.0, 10.0), "starts at 410 nm"),
+            (
+                cxf_grid(&[380.0, 390.0, 410.0]),
+                "wavelength 3 is 410 nm, not 400 nm",
+            ),
+            (cxf_grid(&[400.0]), "at least 2"),
+            (cxf_grid(&[]), "at least 2"),
+        ] {
+            let message = bad.unwrap_err();
+            assert!(
+                message.contains(part) && message.contains("1, 2, 5, 10 or 20 nm"),
+                "{message}"
+            );
+        }
+    }
+
+    #[test]
+    fn numbers_read_back_as_the_same_f64() {
+        assert_eq!(num(-0.0), "0");
+        assert_eq!(num(0.1), "0.1");
+        assert_eq!(num(45.0), "45");
+        assert_eq!(num(-15.0), "-15");
+        assert_eq!(num(4.2e-7), "4.2e-7");
+        assert_eq!(num(3e20), "3e20");
+        for x in [
+            f64::MIN_POSITIVE,
+            5e-324,
+            1e-5,
+            9.999_999_999_999_999e-6,
+            0.1 + 0.2,
+            1.0 / 3.0,
+            123_456.789_012_345_67,
+            1e16,
+            f64::MAX,
+            -2.5e-300,
+        ] {
+            assert_eq!(num(x).parse::<f64>().unwrap(), x, "{x:e}");
+        }
+    }
+
+    #[test]
+    fn text_is_escaped_and_kept_to_xml_characters() {
+        assert_eq!(
+            escaped("a<b & \"c\" 'd'>"),
+            "a&lt;b &amp; &quot;c&quot; &apos;d&apos;&gt;"
+        );
+        assert_eq!(escaped("bell\u{7}\u{0}tab\tok\u{fffe}"), "belltab\tok");
+    }
+
+    #[test]
+    fn brdf_angles_invert_the_observation() {
+        for psi in [0.0, 17.0, 45.0, 80.0] {
+            for theta in [0.0, 10.0, 45.0, 65.0, 89.0] {
+                for phi in [-180.0, -90.0, -30.0, 0.0, 45.0, 90.0, 180.0] {
+                    let (inc, gamma, azimuth) = brdf_angle_of_observation(psi, theta, phi);
+                    assert_eq!(inc, psi);
+                    let (t, p) = observation_of_brdf_angle(inc, gamma, Some(azimuth));
+                    assert!((t - theta).abs() < 1e-12, "{psi} {theta} {phi}: {t}");
+                    // θ = 0 has no azimuth; ±180° are the same direction.
+                    if theta > 0.0 {
+                        let d = (p - phi).rem_euclid(360.0);
+                        assert!(
+                            !(1e-12..=360.0 - 1e-12).contains(&d),
+                            "{psi} {theta} {phi}: {p}"
+                        );
+                    }
+                }
+            }
+        }
+        assert_eq!(
+            brdf_angle_of_observation(45.0, 30.0, 0.0),
+            (45.0, 15.0, 0.0)
+        );
+        assert_eq!(
+            brdf_angle_of_observation(45.0, 65.0, -180.0),
+            (45.0, 110.0, 0.0)
+        );
+        assert_eq!(notation(45.0, 15.0, 0.0), "45as15");
+        assert_eq!(notation(45.0, -15.0, 0.0), "45as-15");
+        assert_eq!(notation(30.0, 10.0, 90.0), "30as10az90");
+    }
+
+    /// A document of three objects: in range, β ≥ 3, and (as the ASTM E308
+    /// weights' negative lobes could give) negative X and L*.
+    fn sample<'a>(spectra: &'a [Vec<f64>; 3], spd: &'a ([f64; 3], [f64; 3])) -> CxfDocument<'a> {
+        let object = |i: usize, name: &str, lab: [f64; 3], xyz: [f64; 3]| CxfObject {
+            name: name.to_string(),
+            incidence_deg: 45.0,
+            aspecular_deg: [15.0, 0.0, 110.0][i],
+            azimuth_deg: 0.0,
+            geometry_deg: [45.0, [30.0, 45.0, 65.0][i], [0.0, 0.0, 180.0][i]],
+            lab,
+            xyz,
+            spectrum: &spectra[i],
+        };
+        CxfDocument {
+            creator: "Glint test".into(),
+            created: "2026-01-02T03:04:05Z".into(),
+            description: "a <test> & more".into(),
+            comment: String::new(),
+            tags: vec![("FlopIndex".into(), "12.5".into())],
+            illuminant: CxfIlluminant::Custom {
+                wavelengths_nm: &spd.0,
+                values: &spd.1,
+            },
+            observer: "10_Degree",
+            method: "E308_Table5",
+            grid: CxfGrid {
+                start_nm: 400,
+                increment_nm: 20,
+            },
+            objects: vec![
+                object(
+                    0,
+                    "45/30/0 & \"friends\"",
+                    [50.0, 1.5, -2.25],
+                    [20.0, 18.5, 15.0],
+                ),
+                object(1, "mirror", [650.5, 0.5, 2.0], [19000.0, 19500.0, 16000.0]),
+                object(2, "odd", [-0.001, 0.0, 0.0], [-1e-6, 1e-7, 2e-7]),
+            ],
+        }
+    }
+
+    #[test]
+    fn written_documents_read_back() {
+        let spectra = [
+            vec![0.25, 0.5, 0.75],
+            vec![150.0, 2.9, 160.0],
+            vec![1e-9, 2e-9, 3e-9],
+        ];
+        let spd = ([400.0, 450.5, 700.0], [0.0, 1.0, 0.5]);
+        let doc = sample(&spectra, &spd);
+        let xml = write_document(&doc).unwrap();
+        assert!(xml.starts_with("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<cc:CxF xmlns:cc=\"http://colorexchangeformat.com/CxF3-core\">"));
+        assert!(xml.contains("<cc:Description>a &lt;test&gt; &amp; more</cc:Description>"));
+        assert!(xml.contains("<cc:SpectralPoint WL=\"450.5\">1</cc:SpectralPoint>"));
+        // The in-range object in the core; the others' values that the
+        // core cannot hold in Glint's block, each said in a Comment.
+        assert_eq!(xml.matches("<cc:ReflectanceSpectrum ").count(), 2);
+        assert_eq!(xml.matches("<glint:ReflectanceSpectrum ").count(), 1);
+        assert_eq!(
+            xml.matches("<cc:Comment>Outside the CxF3 core ranges")
+                .count(),
+            2
+        );
+        assert!(
+            xml.contains("CIELAB (L* = -0.001; CxF3 allows L* &gt;= 0); XYZ (-1e-6, 1e-7, 2e-7;")
+        );
+        assert_eq!(xml.matches("<glint:ColorCIELab>").count(), 1);
+        assert_eq!(xml.matches("<glint:ColorCIEXYZ>").count(), 1);
+        let m = read_measurements(xml.as_bytes()).unwrap();
+        assert_eq!(m.len(), 3);
+        for (read, (written, spectrum)) in m.iter().zip(doc.objects.iter().zip(&spectra)) {
+            assert_eq!(read.name, written.name);
+            assert_eq!(read.lab, Some(written.lab));
+            assert_eq!(read.xyz, Some(written.xyz));
+            assert_eq!(read.spectrum, Some((400.0, 20.0, spectrum.clone())));
+            assert_eq!(
+                (read.incidence_deg, read.aspecular_deg, read.azimuth_deg),
+                (45.0, written.aspecular_deg, Some(0.0))
+            );
+            assert_eq!(read.illuminant.as_deref(), Some("Custom"));
+            assert_eq!(read.observer.as_deref(), Some("10_Degree"));
+        }
+        // Standard illuminant: the white point on the Illuminant element.
+        let mut standard = sample(&spectra, &spd);
+        standard.illuminant = CxfIlluminant::Standard {
+            name: "D65",
+            white_xyz: [95.04, 100.0, 108.88],
+        };
+        let xml = write_document(&standard).unwrap();
+        assert!(
+            xml.contains("<cc:Illuminant X=\"95.04\" Y=\"100\" Z=\"108.88\">D65</cc:Illuminant>")
+        );
+        assert_eq!(
+            read_measurements(xml.as_bytes()).unwrap()[0]
+                .illuminant
+                .as_deref(),
+            Some("D65")
+        );
+    }
+
+    /// An Object none of whose values fits has no ColorValues (the schema
+    /// allows none, not an empty one); all of them are read back.
+    #[test]
+    fn an_object_with_nothing_in_range() {
+        let spectra = [
+            vec![0.25, 0.5, 0.75],
+            vec![0.1, 0.2, 0.3],
+            vec![5.0, 6.0, 7.0],
+        ];
+        let spd = ([400.0, 500.0, 700.0], [0.5, 1.0, 0.5]);
+        let xml = write_document(&sample(&spectra, &spd)).unwrap();
+        assert_eq!(xml.matches("<cc:ColorValues>").count(), 2);
+        let m = read_measurements(xml.as_bytes()).unwrap();
+        assert_eq!(m[2].spectrum, Some((400.0, 20.0, vec![5.0, 6.0, 7.0])));
+        assert_eq!(m[2].lab, Some([-0.001, 0.0, 0.0]));
+        assert_eq!(m[2].xyz, Some([-1e-6, 1e-7, 2e-7]));
+    }
+
+    #[test]
+    fn the_writer_refuses_what_would_be_invalid() {
+        let spectra = [
+            vec![0.25, 0.5, 0.75],
+            vec![0.1, 0.2, 0.3],
+            vec![0.1, 0.2, 0.3],
+        ];
+        let spd = ([400.0, 500.0, 700.0], [0.5, 1.0, 0.5]);
+        let mut doc = sample(&spectra, &spd);
+        doc.objects[1].lab[2] = f64::NAN;
+        assert!(write_document(&doc).unwrap_err().contains("not finite"));
+        let nan = [
+            vec![0.25, f64::INFINITY, 0.75],
+            vec![0.1, 0.2, 0.3],
+            vec![0.1, 0.2, 0.3],
+        ];
+        assert!(write_document(&sample(&nan, &spd)).is_err());
+        let short = [vec![0.25, 0.5, 0.75], vec![0.1, 0.2], vec![0.1, 0.2, 0.3]];
+        assert!(write_document(&sample(&short, &spd)).is_err());
+        let mut doc = sample(&spectra, &spd);
+        doc.grid.increment_nm = 4;
+        assert!(write_document(&doc).is_err());
+        let mut doc = sample(&spectra, &spd);
+        doc.observer = "CIE1931_2";
+        assert!(write_document(&doc).is_err());
     }
 
     #[test]
