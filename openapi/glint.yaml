@@ -33,7 +33,8 @@ info:
     diffuser); XYZ is scaled so that the perfect diffuser has Y = 100, so
     glossy metal near the mirror direction validly gives Y > 100 and
     L* > 100. /v1/color and /v1/multiangle answer JSON, or CGATS.17 text
-    with `?format=cgats` or `Accept: application/x-cgats`.
+    with `?format=cgats` or `Accept: application/x-cgats`, or a CxF3
+    document with `?format=cxf` or `Accept: application/xml`.
 
     **Requests.** Bodies are JSON objects. Unknown members are refused (422
     `invalid_parameter`, naming the allowed ones), and so is a member given
@@ -647,9 +648,23 @@ paths:
         tools, is served when the query has `format=cgats` or, without a
         `format` parameter, when the `Accept` header prefers
         `application/x-cgats` (by q-value, RFC 9110; ties and headers that
-        accept neither give JSON). `?format=json|cgats` wins over `Accept`; any
-        other `format` value is 422 `invalid_parameter` (field `format`). The
-        CGATS.17 layout is described with the 200 response below.
+        accept neither give JSON). A CxF3 document (`application/xml;
+        charset=utf-8`; the X-Rite core schema 3.0.018, namespace
+        `http://colorexchangeformat.com/CxF3-core`) is served for
+        `format=cxf` or an `Accept` that prefers `application/xml`.
+        `?format=json|cgats|cxf` wins over `Accept`; any other `format` value
+        is 422 `invalid_parameter` (field `format`). The CGATS.17 and CxF3
+        layouts are described with the 200 response below.
+
+        **CxF3.** The spectrum is always evaluated for a CxF answer (every
+        wavelength, as with `include_spectrum`), so its values equal the
+        JSON answer with `include_spectrum: true`. Its grid must be one CxF3
+        allows — a whole start within 360–400 nm, an even step of 1, 2, 5,
+        10 or 20 nm — or the request is 422 `invalid_parameter` on
+        `wavelengths_nm` (never resampled); without `wavelengths_nm` it is
+        380–780 nm at 2 nm (10 nm for `astm-e308`). At most 10 000
+        geometries (413 beyond), and under a custom SPD, which every
+        ColorSpecification repeats, at most 4 000 000 SPD points in all.
 
         The limits are those of POST /v1/brdf (geometries, wavelengths,
         values, work, 60 s), applied to the wavelengths evaluated. The body
@@ -764,8 +779,31 @@ paths:
           $ref: '#/components/responses/Unauthorized'
         '200':
           description: |
-            The colour of every geometry, as JSON (`ColorResponse`) or as
-            CGATS.17 text.
+            The colour of every geometry, as JSON (`ColorResponse`), as
+            CGATS.17 text or as a CxF3 document.
+
+            **CxF3 layout** (`application/xml; charset=utf-8`, valid against
+            the CxF3 core schema 3.0.018): `FileInformation` (Creator
+            "Glint <version>", CreationDate in UTC, Description, Comment, Tags
+            `illuminant`, `observer`, `method` with the API's names); one
+            `Object` per geometry in request order (ObjectType `Standard`, Id
+            `object-N`, Name `ψ/θ/φ`) whose `ColorValues` hold
+            `ReflectanceSpectrum` (β, 1.0 = the perfect diffuser, `StartWL`),
+            `ColorCIELab` and `ColorCIEXYZ`, all referring to the Object's
+            `ColorSpecification` `spec-N`: `TristimulusSpec` (`Illuminant`
+            D50, … with X, Y, Z = `white_xyz`, or a `CustomIlluminant` of the
+            SPD's points scaled to peak 1; `Observer` `2_Degree` or
+            `10_Degree`; `Method` `E308_1nm` for `integrate`, `E308_Table5`
+            for `astm-e308`) and `MeasurementSpec` (`Spectrum_Reflectance`,
+            `GeometryChoice/MultiAngle/BRDFAngle` with IlluminationAngle ψ,
+            Aspecular γ = ψ − θ (φ = 0) or ψ + θ (φ = ±180°) and Azimuth 0, or
+            out of the plane γ = ψ − θ and Azimuth φ; `WavelengthRange`).
+            Numbers are the shortest decimals of the JSON answer's f64s. A
+            spectrum with a value outside the schema's reflectance range
+            (−0.1 < R < 3.0; β exceeds it near the mirror direction) is left
+            out of ColorValues; the Object says so in its `Comment` and the
+            spectrum is in `CustomResources/OutOfRangeValues` in the
+            namespace `urn:glint:cxf:1` (likewise an L* or XYZ below 0).
 
             **CGATS.17 layout** (`application/x-cgats; charset=utf-8`): the
             identifier line `CGATS.17`; header keywords, values quoted:
@@ -865,6 +903,70 @@ paths:
                 1 "45/45/0" 45.000000 45.000000 0.000000 3954.906357 3899.703340 1757.914470 377.370553 28.782106 123.759148
                 2 "45/0/0" 45.000000 0.000000 0.000000 0.000136 0.000134 0.000059 0.001209 0.000274 0.000965
                 END_DATA
+            application/xml:
+              schema:
+                type: string
+                description: A CxF3 document (UTF-8), laid out as described above.
+              example: |
+                <?xml version="1.0" encoding="UTF-8"?>
+                <cc:CxF xmlns:cc="http://colorexchangeformat.com/CxF3-core">
+                  <cc:FileInformation>
+                    <cc:Creator>Glint 0.1.0</cc:Creator>
+                    <cc:CreationDate>2026-12-17T07:34:53Z</cc:CreationDate>
+                    <cc:Description>Glint /v1/color: colour of the scene per geometry</cc:Description>
+                    <cc:Comment>Computed by the Glint model, not measured. Spectra are radiance factors beta = pi * BRDF (1.0 = the perfect diffuser: the CxF3 reflectance factor); XYZ has Y = 100 for the perfect diffuser; CIELAB is relative to the white of the illuminant (the X, Y, Z of the Illuminant element).</cc:Comment>
+                    <cc:Tag Name="illuminant" Value="D50"/>
+                    <cc:Tag Name="observer" Value="CIE1931_2"/>
+                    <cc:Tag Name="method" Value="integrate"/>
+                  </cc:FileInformation>
+                  <cc:Resources>
+                    <cc:ObjectCollection>
+                      <cc:Object ObjectType="Standard" Name="45/40/0" Id="object-1">
+                        <cc:CreationDate>2026-12-17T07:34:53Z</cc:CreationDate>
+                        <cc:ColorValues>
+                          <cc:ReflectanceSpectrum ColorSpecification="spec-1" StartWL="380">0.8262042618165988 0.8378793448766867 0.8436095847390744 0.8472817820168705 0.8508611211487195 0.8975857181900739 1.0938883360318425 1.5722170738017884 1.8955630331421351 2.134621465915714 2.310704620460325 2.4187444063701786 2.5021503418813893 2.55813337396577 2.60561100113595 2.6204646261711324 2.6336065461495006 2.639866712128319 2.644120034172477 2.647738651875322 2.6498466075287515</cc:ReflectanceSpectrum>
+                          <cc:ColorCIELab ColorSpecification="spec-1">
+                            <cc:L>130.42830601567485</cc:L>
+                            <cc:A>13.277037225627563</cc:A>
+                            <cc:B>59.619753131767354</cc:B>
+                          </cc:ColorCIELab>
+                          <cc:ColorCIEXYZ ColorSpecification="spec-1">
+                            <cc:X>206.44208096856474</cc:X>
+                            <cc:Y>201.14125098842476</cc:Y>
+                            <cc:Z>73.95775055622664</cc:Z>
+                          </cc:ColorCIEXYZ>
+                        </cc:ColorValues>
+                        <cc:TagCollection Name="Glint geometry">
+                          <cc:Tag Name="incidence_deg" Value="45"/>
+                          <cc:Tag Name="observation_deg" Value="40"/>
+                          <cc:Tag Name="azimuth_deg" Value="0"/>
+                        </cc:TagCollection>
+                      </cc:Object>
+                    </cc:ObjectCollection>
+                    <cc:ColorSpecificationCollection>
+                      <cc:ColorSpecification Id="spec-1">
+                        <cc:TristimulusSpec>
+                          <cc:Illuminant X="96.42149427216228" Y="100.00000000000003" Z="82.50173865757398">D50</cc:Illuminant>
+                          <cc:Observer>2_Degree</cc:Observer>
+                          <cc:Method>E308_1nm</cc:Method>
+                        </cc:TristimulusSpec>
+                        <cc:MeasurementSpec>
+                          <cc:MeasurementType>Spectrum_Reflectance</cc:MeasurementType>
+                          <cc:GeometryChoice>
+                            <cc:MultiAngle>
+                              <cc:BRDFAngle Notation="45as5">
+                                <cc:IlluminationAngle>45</cc:IlluminationAngle>
+                                <cc:Aspecular>5</cc:Aspecular>
+                                <cc:Azimuth>0</cc:Azimuth>
+                              </cc:BRDFAngle>
+                            </cc:MultiAngle>
+                          </cc:GeometryChoice>
+                          <cc:WavelengthRange StartWL="380" Increment="20"/>
+                        </cc:MeasurementSpec>
+                      </cc:ColorSpecification>
+                    </cc:ColorSpecificationCollection>
+                  </cc:Resources>
+                </cc:CxF>
         '202':
           $ref: '#/components/responses/JobAccepted'
         '400':
@@ -909,8 +1011,12 @@ paths:
         `flop_index_note` then says why.
 
         Formats as for POST /v1/color: JSON by default, CGATS.17 with
-        `?format=cgats` or `Accept: application/x-cgats` (`format` wins;
-        another value is 422).
+        `?format=cgats` or `Accept: application/x-cgats`, CxF3 with
+        `?format=cxf` or `Accept: application/xml` (`format` wins; another
+        value is 422). A CxF answer evaluates every wavelength (it carries
+        the spectrum), so its values may differ from the JSON answer's, which
+        skips negligible wavelengths, by less than a tenth of the tolerance
+        relative to the white; its grid rules are those of POST /v1/color.
       parameters:
         - $ref: '#/components/parameters/Format'
         - $ref: '#/components/parameters/PreferAsync'
@@ -950,7 +1056,12 @@ paths:
         '200':
           description: |
             The six multi-angle colours and the flop index, as JSON
-            (`MultiangleResponse`) or as CGATS.17 text.
+            (`MultiangleResponse`), as CGATS.17 text or as a CxF3 document.
+
+            **CxF3 layout**: as for POST /v1/color, with six Objects named
+            `45as-15`, `45as15`, … whose BRDFAngles have IlluminationAngle
+            45, Aspecular γ and Azimuth 0 (Notation = the name), and the flop
+            index as the FileInformation Tag `FlopIndex` (or `undefined`).
 
             **CGATS.17 layout**: as for POST /v1/color (ORIGINATOR, CREATED,
             DESCRIPTOR, ILLUMINATION_NAME, OBSERVER_ANGLE,
@@ -1031,6 +1142,47 @@ paths:
                 5 "45as75" 75.000000 45.000000 30.000000 180.000000 18.739547 19.486257 16.280772 51.251318 -0.254239 -0.489031
                 6 "45as110" 110.000000 45.000000 65.000000 180.000000 2.572861 2.675381 2.235281 18.693905 -0.131158 -0.252284
                 END_DATA
+            application/xml:
+              schema:
+                type: string
+                description: A CxF3 document (UTF-8), laid out as described above (the example is abridged).
+              example: |
+                <?xml version="1.0" encoding="UTF-8"?>
+                <cc:CxF xmlns:cc="http://colorexchangeformat.com/CxF3-core">
+                  <cc:FileInformation>
+                    <cc:Creator>Glint 0.1.0</cc:Creator>
+                    <cc:CreationDate>2026-12-17T07:34:56Z</cc:CreationDate>
+                    <cc:Description>Glint /v1/multiangle: 45 degree incidence, aspecular angles -15, 15, 25, 45, 75, 110</cc:Description>
+                    <cc:Comment>Computed by the Glint model, not measured. Spectra are radiance factors beta = pi * BRDF (1.0 = the perfect diffuser: the CxF3 reflectance factor); XYZ has Y = 100 for the perfect diffuser; CIELAB is relative to the white of the illuminant (the X, Y, Z of the Illuminant element).</cc:Comment>
+                    <cc:Tag Name="FlopIndex" Value="8.402829725486285"/>
+                    <cc:Tag Name="illuminant" Value="D50"/>
+                    <cc:Tag Name="observer" Value="CIE1931_2"/>
+                    <cc:Tag Name="method" Value="integrate"/>
+                  </cc:FileInformation>
+                  <cc:Resources>
+                    <cc:ObjectCollection>
+                      <cc:Object ObjectType="Standard" Name="45as-15" Id="object-1">
+                        <cc:CreationDate>2026-12-17T07:34:56Z</cc:CreationDate>
+                        <cc:ColorValues>
+                          <cc:ReflectanceSpectrum ColorSpecification="spec-1" StartWL="380">1.2788730302084066 1.2786390864511312 1.2784174931054182 …</cc:ReflectanceSpectrum>
+                          <cc:ColorCIELab ColorSpecification="spec-1">
+                            <cc:L>109.08949288776576</cc:L>
+                            <cc:A>-0.4781103981398305</cc:A>
+                            <cc:B>-0.9256569361503431</cc:B>
+                          </cc:ColorCIELab>
+                          <cc:ColorCIEXYZ ColorSpecification="spec-1">
+                            <cc:X>120.5886842961448</cc:X>
+                            <cc:Y>125.39739887840877</cc:Y>
+                            <cc:Z>104.79283911592526</cc:Z>
+                          </cc:ColorCIEXYZ>
+                        </cc:ColorValues>
+                        <cc:TagCollection Name="Glint geometry">
+                          <cc:Tag Name="incidence_deg" Value="45"/>
+                          <cc:Tag Name="observation_deg" Value="60"/>
+                          <cc:Tag Name="azimuth_deg" Value="0"/>
+                        </cc:TagCollection>
+                      </cc:Object>
+                      … five more Objects, then the ColorSpecificationCollection …
         '202':
           $ref: '#/components/responses/JobAccepted'
         '400':
@@ -1129,8 +1281,8 @@ paths:
       summary: The answer of a finished job.
       description: |
         The answer the request would have had without `Prefer: respond-async`,
-        in the format it negotiated (`?format=` or `Accept`: JSON, `.npy` or
-        CGATS), once the job has succeeded. While it runs: 409 `job_running`.
+        in the format it negotiated (`?format=` or `Accept`: JSON, `.npy`,
+        CGATS or CxF3), once the job has succeeded. While it runs: 409 `job_running`.
         When it failed: its error, with the status the request would have had.
       responses:
         '401':
@@ -1146,6 +1298,9 @@ paths:
                 type: string
                 format: binary
             application/x-cgats:
+              schema:
+                type: string
+            application/xml:
               schema:
                 type: string
         '404':
@@ -1598,8 +1753,10 @@ components:
         request. `error.code` is one of:
         * `invalid_parameter` — a field is missing, unknown, of the wrong
           type or out of range (also a body that is not an object, with
-          `field` = ""). In particular: `format` other than `json` or
-          `cgats` (field `format`); an unknown `illuminant` or `observer`
+          `field` = ""). In particular: `format` other than `json`,
+          `cgats` or `cxf` (field `format`); for `format=cxf`, a colour grid
+          CxF3 cannot hold — not a whole start within 360–400 nm with an
+          even step of 1, 2, 5, 10 or 20 nm (field `wavelengths_nm`); an unknown `illuminant` or `observer`
           name; a custom SPD that is malformed, has a negative value, does
           not cover the colour range (all of 380–780 nm for `astm-e308`) or
           has no power where ȳ > 0 (field `illuminant`…); a colour grid with
@@ -1622,7 +1779,7 @@ components:
               value:
                 error:
                   code: invalid_parameter
-                  message: "unknown format 'xml'; allowed: json, cgats"
+                  message: "unknown format 'xml'; allowed: json, cgats, cxf"
                   field: format
             outside_cie_tables:
               value:
@@ -1706,14 +1863,16 @@ components:
       in: query
       required: false
       description: |
-        Response format: `json` (`application/json`) or `cgats` (CGATS.17
-        text, `application/x-cgats; charset=utf-8`). When present it wins
-        over the `Accept` header; when absent, an `Accept` header containing
-        `application/x-cgats` selects CGATS and anything else JSON. Any other
-        value is 422 `invalid_parameter` with `field` = `format`.
+        Response format: `json` (`application/json`), `cgats` (CGATS.17
+        text, `application/x-cgats; charset=utf-8`) or `cxf` (a CxF3
+        document, `application/xml; charset=utf-8`). When present it wins
+        over the `Accept` header; when absent, the `Accept` header decides by
+        q-value between `application/json`, `application/x-cgats` and
+        `application/xml` (ties and anything else: JSON). Any other value is
+        422 `invalid_parameter` with `field` = `format`.
       schema:
         type: string
-        enum: [json, cgats]
+        enum: [json, cgats, cxf]
       example: cgats
 
   schemas:
