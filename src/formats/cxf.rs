@@ -59,7 +59,11 @@ pub struct CxfMeasurement {
     /// `BRDFAngle/Aspecular`, degrees from the mirror direction towards the
     /// light.
     pub aspecular_deg: f64,
-    /// `BRDFAngle/Azimuth`, degrees, when given ([`observation_of_brdf_angle`]).
+    /// `BRDFAngle/Azimuth`, degrees, when given. The XSD leaves its meaning
+    /// open ("if an out-of-plane illumination angle is used"); in Glint's
+    /// documents it turns the plane of an out-of-plane observation relative
+    /// to the plane of incidence ([`observation_of_brdf_angle`]), and is
+    /// never a rotation of the sample.
     pub azimuth_deg: Option<f64>,
     /// `ColorCIELab` L, A, B.
     pub lab: Option<[f64; 3]>,
