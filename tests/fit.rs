@@ -558,3 +558,60 @@ async fn refusals_name_the_field() {
     assert_eq!(r.status, 422);
     assert_eq!(r.json()["error"]["field"], "request");
 }
+
+/// CxF3 in both directions: /v1/multiangle's CxF3 document posted back as
+/// the body (`application/xml`) gives back the m it was made with, by its
+/// L*a*b* and by its spectra (the out-of-range ones near the mirror read
+/// from Glint's CustomResources block); the viewing is the document's.
+#[tokio::test]
+async fn glints_own_cxf_fits_back() {
+    let app = app();
+    let mut scene = gold(0.12);
+    scene["illuminant"] = json!("D65");
+    scene["wavelengths_nm"] = json!({"start": 380, "stop": 780, "step": 10});
+    let (status, _, cxf) = app
+        .post_text("/v1/multiangle?format=cxf", &scene, None)
+        .await;
+    assert_eq!(status, 200, "{cxf}");
+    for objective in ["de2000", "spectral_rms"] {
+        let mut request = json!({"scene": gold(0.3), "free": ["m"], "objective": objective});
+        if objective == "de2000" {
+            request["wavelengths_nm"] = json!({"start": 380, "stop": 780, "step": 10});
+        }
+        let query: String = request
+            .to_string()
+            .bytes()
+            .map(|b| {
+                if b.is_ascii_alphanumeric() {
+                    (b as char).to_string()
+                } else {
+                    format!("%{b:02X}")
+                }
+            })
+            .collect();
+        let r = app
+            .request(
+                "POST",
+                &format!("/v1/fit?request={query}"),
+                &[("content-type", "application/xml")],
+                cxf.clone(),
+            )
+            .await;
+        assert_eq!(r.status, 200, "{objective}: {}", r.text());
+        let answer = r.json();
+        let (m, _) = parameter(&answer, "m");
+        assert!((m - 0.12).abs() < 1e-6, "{objective}: m = {m}");
+        assert_eq!(answer["illuminant"], "D65");
+        assert_eq!(answer["objective"], objective);
+        assert_eq!(answer["residuals"].as_array().unwrap().len(), 6);
+    }
+    // A document that is not CxF3 is refused on the field it came in.
+    let (status, answer) = app
+        .post(
+            "/v1/fit",
+            &json!({"scene": gold(0.3), "free": ["m"], "measurements": {"cxf": "<CxF><broken"}}),
+        )
+        .await;
+    assert_eq!(status, 422);
+    assert_eq!(answer["error"]["field"], "measurements.cxf");
+}

@@ -234,6 +234,39 @@ impl Free {
         Ok(free)
     }
 
+    /// The first start with its free slopes (m, or m∥ and m⊥ in the
+    /// first start's ratio) set to each of 12 values from 0.005 to 1 evenly
+    /// in log m; empty when no slope is free.
+    pub fn slope_scan(&self) -> Vec<Vec<f64>> {
+        let slopes: Vec<usize> = (0..self.slots.len())
+            .filter(|&k| {
+                matches!(
+                    self.slots[k],
+                    Slot::M | Slot::MParallel | Slot::MPerpendicular
+                )
+            })
+            .collect();
+        if slopes.is_empty() {
+            return Vec::new();
+        }
+        let first = &self.starts[0];
+        // Their geometric mean is set; their ratios are kept.
+        let mean = slopes.iter().map(|&k| first[k].ln()).sum::<f64>() / slopes.len() as f64;
+        const N: usize = 12;
+        let (lo, hi) = (0.005f64.ln(), 1.0f64.ln());
+        (0..N)
+            .map(|i| {
+                let target = lo + (hi - lo) * i as f64 / (N - 1) as f64;
+                let mut x = first.clone();
+                for &k in &slopes {
+                    let b = self.bounds[k];
+                    x[k] = (first[k].ln() - mean + target).exp().clamp(b.lo, b.hi);
+                }
+                x
+            })
+            .collect()
+    }
+
     /// The value of `slot` in `x`, if free.
     fn get(&self, x: &[f64], slot: Slot) -> Option<f64> {
         self.slots.iter().position(|s| *s == slot).map(|k| x[k])
@@ -460,6 +493,41 @@ mod tests {
         let mut v = json!({"a": null, "b": {"c": null, "d": 1}, "e": [{"f": null}, null]});
         strip_nulls(&mut v);
         assert_eq!(v, json!({"b": {"d": 1}, "e": [{}, null]}));
+    }
+
+    /// Twelve slopes evenly in log m from 0.005 to 1, brushed ones keeping
+    /// the first start's ratio m∥/m⊥; only the slopes change.
+    #[test]
+    fn the_slope_scan_spans_the_slopes_in_log() {
+        let free = Free {
+            slots: vec![Slot::MParallel, Slot::MPerpendicular, Slot::VarnishIndex],
+            bounds: vec![SLOPE, SLOPE, VARNISH],
+            starts: vec![
+                vec![0.05, 0.2, 1.5],
+                vec![0.1, 0.1, 1.4],
+                vec![0.2, 0.05, 1.7],
+            ],
+            metal: false,
+        };
+        let scan = free.slope_scan();
+        assert_eq!(scan.len(), 12);
+        for (i, x) in scan.iter().enumerate() {
+            let mean = (x[0] * x[1]).sqrt();
+            let want = (0.005f64.ln() + (1.0f64.ln() - 0.005f64.ln()) * i as f64 / 11.0).exp();
+            if x[0] > SLOPE.lo && x[1] < SLOPE.hi && x[0] < SLOPE.hi {
+                assert!((mean / want - 1.0).abs() < 1e-12, "{i}: {x:?}");
+                assert!((x[1] / x[0] - 4.0).abs() < 1e-12, "{i}: {x:?}");
+            }
+            assert!(x.iter().take(2).all(|m| (SLOPE.lo..=SLOPE.hi).contains(m)));
+            assert_eq!(x[2], 1.5);
+        }
+        let none = Free {
+            slots: vec![Slot::VarnishIndex],
+            bounds: vec![VARNISH],
+            starts: vec![vec![1.5]; 3],
+            metal: false,
+        };
+        assert!(none.slope_scan().is_empty());
     }
 
     #[test]

@@ -4,7 +4,7 @@
 
 use super::super::error::ApiError;
 use super::super::json::{kind, numbers, Obj, Value};
-use crate::formats::cgats;
+use crate::formats::{cgats, cxf};
 
 /// Most measurements in one fit.
 pub const MAX_MEASUREMENTS: usize = 500;
@@ -27,6 +27,10 @@ pub struct Measurement {
     /// Azimuth of the plane of incidence on the sample, degrees, from the
     /// same reference as `roughness.stroke_azimuth_deg`.
     pub azimuth_deg: f64,
+    /// Azimuth of an out-of-plane observation about the normal, from the
+    /// plane of incidence (a CxF3 BRDFAngle's `Azimuth`, as Glint's own
+    /// documents write it; 0 in the plane).
+    pub view_azimuth_deg: f64,
     /// CIELAB.
     pub lab: Option<[f64; 3]>,
     /// XYZ, Y = 100 for the perfect diffuser.
@@ -40,11 +44,16 @@ pub struct Measurement {
 }
 
 impl Measurement {
-    /// The observation (θ, φ) of an in-plane aspecular angle: θ = |ψ − γ|,
-    /// φ = 0 on the far side of the normal from the light, 180° on its side.
+    /// The observation (θ, φ) of the aspecular angle: θ = |ψ − γ|, φ = 0 on
+    /// the far side of the normal from the light and 180° on its side, both
+    /// turned by the out-of-plane azimuth
+    /// ([`cxf::observation_of_brdf_angle`], the one definition).
     pub fn observation(&self) -> (f64, f64) {
-        let signed = self.incidence_deg - self.aspecular_deg;
-        (signed.abs(), if signed >= 0.0 { 0.0 } else { 180.0 })
+        cxf::observation_of_brdf_angle(
+            self.incidence_deg,
+            self.aspecular_deg,
+            Some(self.view_azimuth_deg),
+        )
     }
 
     /// Checks the geometry and the values, naming the field at fault.
@@ -207,6 +216,7 @@ pub fn parse_measurements(v: &Value) -> Result<(Vec<Measurement>, DocumentViewin
                 incidence_deg: o.opt_number("incidence_deg", "the incidence in degrees")?.unwrap_or(45.0),
                 aspecular_deg: o.number("aspecular_deg", "the aspecular angle in degrees (15 = 15° from the mirror direction towards the light)")?,
                 azimuth_deg: o.opt_number("azimuth_deg", "the azimuth of the plane of incidence in degrees")?.unwrap_or(0.0),
+                view_azimuth_deg: 0.0,
                 lab,
                 xyz,
                 spectrum,
@@ -250,6 +260,7 @@ pub fn from_cgats(text: &str) -> Result<(Vec<Measurement>, DocumentViewing), Api
                 incidence_deg: m.incidence_deg,
                 aspecular_deg: m.aspecular_deg,
                 azimuth_deg: 0.0,
+                view_azimuth_deg: 0.0,
                 // The instrument's own L*a*b* when it gives both.
                 xyz: m.xyz.filter(|_| m.lab.is_none()),
                 lab: m.lab,
@@ -277,10 +288,70 @@ pub fn from_cgats(text: &str) -> Result<(Vec<Measurement>, DocumentViewing), Api
     ))
 }
 
-/// A CxF3 document with MultiAngle geometry.
-pub fn from_cxf(_text: &str) -> Result<(Vec<Measurement>, DocumentViewing), ApiError> {
-    Err(ApiError::invalid(
-        "measurements.cxf",
-        "CxF3 measurements are not read yet",
+/// A CxF3 document with MultiAngle geometry ([`cxf::read_measurements`]):
+/// a BRDFAngle's `Azimuth` is an out-of-plane observation's, as Glint's
+/// documents write it (docs/cxf.md); the sample lies at azimuth 0. Every
+/// object must share one illuminant and one observer.
+pub fn from_cxf(text: &str) -> Result<(Vec<Measurement>, DocumentViewing), ApiError> {
+    let field = "measurements.cxf";
+    let read = cxf::read_measurements(text.as_bytes()).map_err(|e| {
+        let at = if e.path.is_empty() {
+            String::new()
+        } else {
+            format!(" (at {})", e.path)
+        };
+        ApiError::invalid(
+            field,
+            format!("the CxF3 measurements cannot be read: {}{at}", e.message),
+        )
+    })?;
+    check_count(read.len())?;
+    let first = (read[0].illuminant.clone(), read[0].observer.clone());
+    if let Some(m) = read
+        .iter()
+        .find(|m| (m.illuminant.clone(), m.observer.clone()) != first)
+    {
+        return Err(ApiError::invalid(
+            field,
+            format!(
+                "the objects were measured under different viewings ({:?}/{:?} and, for '{}', {:?}/{:?}): fit one viewing at a time",
+                first.0, first.1, m.name, m.illuminant, m.observer
+            ),
+        ));
+    }
+    let measurements = read
+        .into_iter()
+        .enumerate()
+        .map(|(i, m)| {
+            let spectrum = m.spectrum.map(|(start, step, values)| {
+                let wavelengths = (0..values.len()).map(|k| start + step * k as f64).collect();
+                (wavelengths, values)
+            });
+            Measurement {
+                name: m.name,
+                incidence_deg: m.incidence_deg,
+                aspecular_deg: m.aspecular_deg,
+                azimuth_deg: 0.0,
+                view_azimuth_deg: m.azimuth_deg.unwrap_or(0.0),
+                xyz: m.xyz.filter(|_| m.lab.is_none()),
+                lab: m.lab,
+                spectrum,
+                weight: 1.0,
+                field: format!("{field}[{i}]"),
+            }
+            .checked()
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let observer = first.1.map(|o| match o.as_str() {
+        "2_Degree" => "CIE1931_2".to_string(),
+        "10_Degree" => "CIE1964_10".to_string(),
+        _ => o,
+    });
+    Ok((
+        measurements,
+        DocumentViewing {
+            illuminant: first.0,
+            observer,
+        },
     ))
 }

@@ -46,8 +46,10 @@ use crate::spectral::{Database, MetalTable};
 pub const DEFAULT_EVALUATIONS: usize = 20_000;
 /// The most a request may ask for.
 pub const MAX_EVALUATIONS: usize = 200_000;
-/// Starts per candidate metal.
-const STARTS: usize = 3;
+/// Starts per candidate metal: the free parameters' three
+/// ([`free::Free::starts`]) and, with a slope free, the best point of a
+/// scan of the slopes ([`free::Free::slope_scan`]).
+const STARTS: usize = 4;
 /// Aspecular angles of the predicted multi-angle values: the six of a
 /// multi-angle instrument and the near-specular 5° and 10° it cannot
 /// measure, at 45° incidence.
@@ -453,14 +455,11 @@ fn check_data(
     objective: Objective,
     viewing: &Viewing,
 ) -> Result<(), ApiError> {
-    let mut geometries: Vec<[f64; 3]> = measurements
+    let mut geometries: Vec<[f64; 4]> = measurements
         .iter()
         .map(|m| {
-            [
-                m.incidence_deg,
-                m.aspecular_deg,
-                m.azimuth_deg.rem_euclid(360.0),
-            ]
+            let (theta, phi) = m.observation();
+            [m.incidence_deg, theta, phi, m.azimuth_deg.rem_euclid(360.0)]
         })
         .collect();
     geometries.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
@@ -586,6 +585,17 @@ fn planes_of(measurements: &[Measurement]) -> Result<Vec<Plane>, ApiError> {
     Ok(planes)
 }
 
+/// What a fit spent, over every start and candidate.
+#[derive(Debug, Default)]
+struct Effort {
+    /// Evaluations of the scene (each predicts every measurement).
+    evaluations: usize,
+    /// Jacobians of the minimiser.
+    iterations: usize,
+    /// Starts run.
+    starts: usize,
+}
+
 /// The best fit of one candidate, by its index.
 struct CandidateFit {
     candidate: usize,
@@ -638,7 +648,7 @@ fn run(
     let m = p.measurements.len() * per;
     let mut best: Option<CandidateFit> = None;
     let mut tried: Vec<Json> = Vec::new();
-    let (mut evaluations, mut iterations) = (0, 0);
+    let mut effort = Effort::default();
     for (c, candidate) in p.candidates.iter().enumerate() {
         let index = match candidate
             .material
@@ -688,10 +698,29 @@ fn run(
             Ok(r)
         };
         let mut candidate_best: Option<Solution> = None;
-        for start in &p.free.starts {
+        // The lobe's width makes the objective multimodal in the slopes (a
+        // narrow lobe can trade the near-specular angles against the far
+        // ones): a coarse scan of them picks a fourth start in the right
+        // valley, for the cost of a dozen evaluations.
+        let mut starts = p.free.starts.clone();
+        let scan = p.free.slope_scan();
+        if !scan.is_empty() {
+            let mut best_scan: Option<(f64, Vec<f64>)> = None;
+            for x in scan {
+                let r = residuals(&x)?;
+                effort.evaluations += 1;
+                let cost: f64 = r.iter().map(|v| v * v).sum();
+                if best_scan.as_ref().is_none_or(|b| cost < b.0) {
+                    best_scan = Some((cost, x));
+                }
+            }
+            starts.extend(best_scan.map(|b| b.1));
+        }
+        effort.starts += starts.len();
+        for start in &starts {
             let s = solve(&p.free.bounds, start, m, &residuals, budget)?;
-            evaluations += s.evaluations;
-            iterations += s.iterations;
+            effort.evaluations += s.evaluations;
+            effort.iterations += s.iterations;
             if candidate_best
                 .as_ref()
                 .is_none_or(|b| s.sum_of_squares < b.sum_of_squares)
@@ -765,8 +794,7 @@ fn run(
         &predicted_at_measurements,
         &predicted,
         tried,
-        evaluations,
-        iterations,
+        effort,
     ))
 }
 
@@ -779,8 +807,7 @@ fn answer(
     at_measurements: &[ColorResult],
     predicted: &[ColorResult],
     tried: Vec<Json>,
-    evaluations: usize,
-    iterations: usize,
+    effort: Effort,
 ) -> Json {
     let mut parameters = serde_json::Map::new();
     let exactly_determined = s.residuals.len() == p.free.slots.len();
@@ -880,9 +907,9 @@ fn answer(
         },
         "converged": s.termination.converged,
         "termination": s.termination.reason,
-        "iterations": iterations,
-        "evaluations": evaluations,
-        "starts": p.candidates.len() * STARTS,
+        "iterations": effort.iterations,
+        "evaluations": effort.evaluations,
+        "starts": effort.starts,
         "sum_of_squares": s.sum_of_squares,
     });
     match p.objective {
