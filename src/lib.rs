@@ -16,7 +16,7 @@
 //! * [`color`] — colour from BRDFs: CIE observers and illuminants, the viewing
 //!   of a request and its cache, CIELAB, sRGB, colour differences;
 //! * [`fit`] — bounded least squares, the solver that fits a scene to measurements;
-//! * [`formats`] — output formats besides JSON: CGATS.17, NumPy `.npy`;
+//! * [`formats`] — formats besides JSON: CGATS.17 and CxF3 (written, and read as measurements), NumPy `.npy`, PNG;
 //! * [`api`] — the HTTP shell (axum): request parsing, validation, errors, routes;
 //! * [`cli`] — `glint serve`, `glint eval` and `glint bench` ([`mod@bench`]);
 //! * [`health`] — `glint health`, the container's health check.
