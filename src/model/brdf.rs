@@ -822,6 +822,80 @@ mod tests {
         );
     }
 
+    /// The probe's rule, counted: after [`SHARING_PROBE`] nonzero lobes,
+    /// sharing goes on only when at least a quarter of them reused a row.
+    /// Pairs of equal ψ + θ in the plane of incidence share ψ′ (χ is half
+    /// the angle between L and E); the probe is made of distinct ones and
+    /// repeats, then 100 repeats follow.
+    #[test]
+    fn sharing_stops_after_the_probe_unless_a_quarter_reused() {
+        let index = IndexSamples::new(vec![500.0, 600.0], vec![1.2, 0.5], vec![2.0, 4.0]).unwrap();
+        let terms = SpectralTerms::new(&index, None);
+        let roughness = Roughness::isotropic(0.3).unwrap();
+        let distinct = |k: usize| Pair::in_plane_deg(10.0, 0.05 * k as f64, 0.0);
+        let count = |pairs: Vec<Pair>| {
+            let mut out = vec![0.0; pairs.len() * 2];
+            terms.accumulate_sharing_fresnel(pairs, &roughness, Model::Physical, &mut out)
+        };
+        let tail = || std::iter::repeat_n(distinct(0), 100);
+        // No reuse in the probe: the 100 repeats are evaluated directly.
+        let none: Vec<Pair> = (0..SHARING_PROBE).map(distinct).chain(tail()).collect();
+        assert_eq!(count(none), 0);
+        // Exactly a quarter reused in the probe: sharing goes on.
+        let quarter = SHARING_PROBE / 4;
+        let probe = (0..SHARING_PROBE - quarter)
+            .map(distinct)
+            .chain((0..quarter).map(distinct));
+        assert_eq!(count(probe.clone().chain(tail()).collect()), quarter + 100);
+        // One fewer: it stops.
+        let short = (0..SHARING_PROBE - quarter + 1)
+            .map(distinct)
+            .chain((0..quarter - 1).map(distinct));
+        assert_eq!(count(short.chain(tail()).collect()), quarter - 1);
+    }
+
+    /// The overlay a scene's terms carry, and the varnish index per
+    /// wavelength that the coating's overlay is built on.
+    #[test]
+    fn varnish_indices_and_the_overlay_kept() {
+        let index = IndexSamples::new(
+            vec![400.0, 500.0, 600.0],
+            vec![1.2, 0.9, 0.5],
+            vec![2.0, 3.0, 4.0],
+        )
+        .unwrap();
+        let bare = SpectralTerms::new(&index, None);
+        assert_eq!(bare.varnish_indices(), [1.0, 1.0, 1.0]);
+        assert!(bare.overlay().is_none());
+        let constant = Varnish::constant(1.5).unwrap();
+        assert_eq!(
+            SpectralTerms::new(&index, Some(&constant)).varnish_indices(),
+            [1.5, 1.5, 1.5]
+        );
+        let cauchy = Varnish::new(VarnishIndex::Cauchy {
+            a: 1.5,
+            b_um2: 0.004,
+        })
+        .unwrap();
+        let want: Vec<f64> = [0.4f64, 0.5, 0.6]
+            .iter()
+            .map(|l| 1.5 + 0.004 / (l * l))
+            .collect();
+        let got = SpectralTerms::new(&index, Some(&cauchy)).varnish_indices();
+        assert!(
+            got.iter().zip(&want).all(|(g, w)| (g - w).abs() < 1e-15),
+            "{got:?}"
+        );
+        let layers = crate::model::layers::Layers {
+            count: 1,
+            optical_depth: vec![0.5, 0.5, 0.5],
+        };
+        let overlay = crate::model::overlay::Overlay::new(&[1.0, 1.0, 1.0], Some(layers), None);
+        assert!(overlay.is_some());
+        let with = SpectralTerms::new(&index, None).with_overlay(overlay);
+        assert!(with.overlay().is_some());
+    }
+
     /// Sharing F between equal facet incidences gives what
     /// [`SpectralTerms::accumulate`] gives, to the bit, whether or not the
     /// pairs repeat ψ′ (an in-plane scan does along every ψ + θ; random

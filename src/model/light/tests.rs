@@ -592,3 +592,201 @@ fn a_report_counts_the_evaluations_it_spent() {
     });
     assert_eq!(integrated.evaluations(), 345);
 }
+
+/// The nested rule itself (`integrate_2d`) meets its tolerance where only
+/// the inner integral needs refining: a narrow Gaussian ridge in y,
+/// exp(−(y − c(x))²/(2σ²)) with c(x) = 0.3(x − 0.5), σ = 0.02, over
+/// [0, 1] × [−1, 1], starting from one panel each way. Its integral is
+/// σ√(2π) to far below 1e-300 (the ridge is 40σ from the edges at least),
+/// and every slice holds the same mass, so the inner tolerance and the
+/// floor (a quarter of the tolerance times the largest slice) both bind.
+#[test]
+fn the_nested_rule_refines_the_inner_integral_to_the_tolerance() {
+    let sigma = 0.02;
+    let exact = sigma * (2.0 * std::f64::consts::PI).sqrt();
+    for tol in [1e-4, 1e-7] {
+        let mut out = [0.0];
+        let report = integrate_2d(
+            |x, y, o: &mut [f64]| {
+                let c = 0.3 * (x - 0.5);
+                o[0] = (-(y - c).powi(2) / (2.0 * sigma * sigma)).exp();
+            },
+            (0.0, 1.0, 1),
+            (-1.0, 1.0, 1),
+            tol,
+            100_000,
+            &AtomicBool::new(false),
+            &mut out,
+        );
+        assert!(report.converged, "{tol}: {report:?}");
+        assert!(
+            (out[0] - exact).abs() <= tol * exact,
+            "{tol}: {} vs {exact} ({:e})",
+            out[0],
+            (out[0] / exact - 1.0).abs()
+        );
+    }
+}
+
+/// Initial panels: no wider than half a lobe, at least one, at most the
+/// limit, and the limit itself for a lobe of no width.
+#[test]
+fn panels_are_half_a_lobe_wide() {
+    assert_eq!(panels_for(10.0, 2.0, 100), 10); // 2·10/2
+    assert_eq!(panels_for(10.0, 3.0, 100), 7); // ⌈20/3⌉
+    assert_eq!(panels_for(0.1, 10.0, 100), 1);
+    assert_eq!(panels_for(1e9, 1.0, 64), 64);
+    assert_eq!(panels_for(10.0, 0.0, 64), 64);
+}
+
+/// What a request's work estimate counts per geometry: 1 for collimated
+/// light, K15 points of half-lobe panels over ψ (and, over a range of
+/// azimuths, over sin ψ·ΔΦ too), and the square of a point source's
+/// panels over the disc's angular size.
+#[test]
+fn typical_evaluations_count_the_first_pass() {
+    let r = Roughness::isotropic(0.1).unwrap();
+    let w = (0.2f64).to_degrees(); // 2m in degrees: 11.459°
+    let limits = QuadratureLimits::default();
+    let at = g(30.0, 20.0, 0.0);
+    assert_eq!(typical_evaluations(&Light::Collimated, &at, &r, &limits), 1);
+    let psi_only = Light::Extended(
+        ExtendedSource::new(
+            [25.0, 35.0],
+            [0.0, 0.0],
+            Weighting::Uniform,
+            ExtendedMethod::Exact,
+        )
+        .unwrap(),
+    );
+    let n_psi = (2.0 * 10.0 / w).ceil() as usize; // 2
+    assert_eq!(
+        typical_evaluations(&psi_only, &at, &r, &limits),
+        n_psi * POINTS_PER_PANEL
+    );
+    let both = Light::Extended(
+        ExtendedSource::new(
+            [25.0, 35.0],
+            [-40.0, 40.0],
+            Weighting::Uniform,
+            ExtendedMethod::Exact,
+        )
+        .unwrap(),
+    );
+    let n_phi = (2.0 * 0.5 * 80.0 / w).ceil() as usize; // sin 30° · 80° = 40°: 7
+    assert_eq!(
+        typical_evaluations(&both, &at, &r, &limits),
+        n_psi * POINTS_PER_PANEL * n_phi * POINTS_PER_PANEL
+    );
+    let point = Light::Point(PointSource::new(100.0, 10.0).unwrap());
+    let n = (2.0f64 * 20.0 / (0.2 * 100.0)).ceil() as usize; // 2
+    assert_eq!(
+        typical_evaluations(&point, &at, &r, &limits),
+        (n * POINTS_PER_PANEL).pow(2)
+    );
+}
+
+/// Eq. (31)'s shifted lobe, ray by ray: the central lobe at
+/// (θ + ψ_c − ψ, φ − Φ), folded through the normal below 0° (θ → −θ,
+/// φ → φ + 180°) and zero beyond 90°, times the ray's weight.
+#[test]
+fn a_shifted_ray_is_the_central_lobe_moved_and_folded() {
+    let surface = Surface {
+        roughness: Roughness::anisotropic(0.1, 0.3, 25.0).unwrap(),
+        varnish: None,
+        model: Model::Physical,
+    };
+    let terms = iron_650();
+    let direct = |theta: f64, phi: f64| {
+        let mut out = [0.0];
+        terms.accumulate(
+            &Pair::in_plane_deg(30.0, theta, phi),
+            &surface.roughness,
+            surface.model,
+            1.0,
+            &mut out,
+        );
+        out[0]
+    };
+    let ray = |theta: f64, phi: f64, psi: f64, big_phi: f64| {
+        let mut out = [0.0];
+        extended_ray(
+            ExtendedMethod::Shift,
+            &g(30.0, theta, phi),
+            &surface,
+            &terms,
+            psi,
+            big_phi,
+            0.5,
+            &mut out,
+        );
+        out[0]
+    };
+    // θ' = 20 + 30 − 28 = 22, φ' = 10 − 3 = 7.
+    let want = 0.5 * direct(22.0, 7.0);
+    assert!(want > 0.0 && (ray(20.0, 10.0, 28.0, 3.0) - want).abs() <= 1e-15 * want);
+    // θ' = 5 + 30 − 40 = −5: folded to θ = 5, φ = 7 + 180.
+    let folded = 0.5 * direct(5.0, 187.0);
+    assert!((ray(5.0, 10.0, 40.0, 3.0) - folded).abs() <= 1e-15 * folded);
+    assert!(
+        (folded - 0.5 * direct(5.0, 7.0)).abs() > 1e-3 * folded,
+        "the fold must matter here"
+    );
+    // θ' = 85 + 30 − 20 = 95: below the horizon, nothing.
+    assert_eq!(ray(85.0, 10.0, 20.0, 3.0), 0.0);
+}
+
+/// The skip rule's two tests, each at its edge: the spread against a
+/// quarter of the lobe width (exactly at it, the probes decide), and each
+/// probe against half the tolerance times the central value (4, so that
+/// "times" and "divided by" differ); the report counts the central ray and
+/// the probes.
+#[test]
+fn the_skip_rule_holds_at_its_edges() {
+    let r = Roughness::isotropic(0.1).unwrap();
+    let width = lobe_width_deg(&r);
+    let tol = 1e-3;
+    let skip = |spread: f64, probe_value: f64| {
+        let mut out = [0.0];
+        let report = try_skip(
+            Some(spread),
+            &r,
+            tol,
+            1,
+            &mut out,
+            |_, v| v[0] = probe_value,
+            3,
+            |c| c[0] = 4.0,
+        );
+        (report, out[0])
+    };
+    let agree = 4.0 * (1.0 + 0.4 * tol); // |v − c| = 0.4·tol·c ≤ 0.5·tol·c
+    match skip(SKIP_SPREAD_FRACTION * width, agree) {
+        (
+            Some(LightReport::Skipped {
+                evaluations,
+                spread_deg,
+                ..
+            }),
+            c,
+        ) => {
+            assert_eq!((evaluations, c), (4, 4.0));
+            assert_eq!(spread_deg, SKIP_SPREAD_FRACTION * width);
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(matches!(
+        skip(0.2 * width, agree),
+        (Some(LightReport::Skipped { .. }), _)
+    ));
+    assert!(matches!(skip(0.3 * width, agree), (None, _)));
+    // A probe 0.6·tol·c away disagrees: the integral is needed, `out` cleared.
+    assert_eq!(skip(0.1 * width, 4.0 * (1.0 + 0.6 * tol)), (None, 0.0));
+    // No spread: the central ray alone.
+    let (report, c) = skip(0.0, 99.0);
+    assert!(
+        matches!(report, Some(LightReport::Skipped { evaluations: 1, .. })),
+        "{report:?}"
+    );
+    assert_eq!(c, 4.0);
+}
