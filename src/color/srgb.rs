@@ -235,6 +235,13 @@ mod tests {
             p3.iter().all(|c| (-1e-9..=1.0).contains(c)) && p3[0] > 0.8,
             "{p3:?}"
         );
+        // Through the public function, on the scale Y = 100: the published
+        // P3 → XYZ matrix maps its answer back to the colour given.
+        let red_100 = srgb_red.map(|c| 100.0 * c);
+        let back = mul(&css, xyz_to_linear_display_p3(red_100, white));
+        for (b, x) in back.iter().zip(srgb_red) {
+            assert!((b - x).abs() < 2e-4, "{back:?} vs {srgb_red:?}");
+        }
     }
 
     #[test]
