@@ -12,6 +12,7 @@
 #   scripts/mutants.sh rerun K N LIST          shard K of N of the mutants named in LIST,
 #                                              one name a line as `cargo mutants --list`
 #                                              prints it, into mutants.out/rerun-K
+#                                              ($RERUN_NAME-K with RERUN_NAME set)
 #   scripts/mutants.sh merge                   caught / missed / timeout / unviable per file
 #   scripts/mutants.sh missed                  every missed mutant of every shard
 #
@@ -64,7 +65,7 @@ case "${1:-}" in
     done < "$list"
     mkdir -p "$OUT"
     cargo mutants --no-shuffle --profile mutants --shard "$k/$n" "${args[@]}" \
-      --output "$OUT/rerun-$k" --timeout 120 --build-timeout 600 -- --lib \
+      --output "$OUT/${RERUN_NAME:-rerun}-$k" --timeout 120 --build-timeout 600 -- --lib \
       || true
     ;;
   merge)
@@ -80,7 +81,7 @@ case "${1:-}" in
     cat "$OUT"/shard-*/mutants.out/missed.txt 2>/dev/null | sort -t: -k1,1 -k2,2n
     ;;
   *)
-    sed -n '2,20p' "$0"
+    sed -n '2,21p' "$0"
     exit 2
     ;;
 esac
