@@ -13,8 +13,9 @@
 #                                              one name a line as `cargo mutants --list`
 #                                              prints it, into mutants.out/rerun-K
 #                                              ($RERUN_NAME-K with RERUN_NAME set)
-#   scripts/mutants.sh merge                   caught / missed / timeout / unviable per file
-#   scripts/mutants.sh missed                  every missed mutant of every shard
+#   scripts/mutants.sh merge [DIRS]            caught / missed / timeout / unviable per file
+#                                              of mutants.out/DIRS (default shard-*)
+#   scripts/mutants.sh missed [DIRS]           every missed mutant of those runs
 #
 # FILE defaults to every file of src/model and src/color. Example, two shards
 # in the background on a 2-core machine, then the summary:
@@ -69,19 +70,24 @@ case "${1:-}" in
       || true
     ;;
   merge)
+    dirs=${2:-shard-*}
     printf '%-32s %7s %7s %7s %8s %7s\n' file caught missed timeout unviable total
-    cat "$OUT"/shard-*/mutants.out/{caught,missed,timeout,unviable}.txt 2>/dev/null \
+    # shellcheck disable=SC2086 # $dirs is a glob
+    cat "$OUT"/$dirs/mutants.out/{caught,missed,timeout,unviable}.txt 2>/dev/null \
       | cut -d: -f1 | sort -u | while read -r f; do
-        count() { cat "$OUT"/shard-*/mutants.out/"$1".txt 2>/dev/null | grep -c "^$f:" || true; }
+        # shellcheck disable=SC2086
+        count() { cat "$OUT"/$dirs/mutants.out/"$1".txt 2>/dev/null | grep -c "^$f:" || true; }
         c=$(count caught) m=$(count missed) t=$(count timeout) u=$(count unviable)
         printf '%-32s %7d %7d %7d %8d %7d\n' "$f" "$c" "$m" "$t" "$u" $((c + m + t + u))
       done
     ;;
   missed)
-    cat "$OUT"/shard-*/mutants.out/missed.txt 2>/dev/null | sort -t: -k1,1 -k2,2n
+    dirs=${2:-shard-*}
+    # shellcheck disable=SC2086
+    cat "$OUT"/$dirs/mutants.out/missed.txt 2>/dev/null | sort -t: -k1,1 -k2,2n
     ;;
   *)
-    sed -n '2,21p' "$0"
+    sed -n '2,22p' "$0"
     exit 2
     ;;
 esac
