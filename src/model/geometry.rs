@@ -46,11 +46,6 @@ impl Direction {
             cos: (v[2] / norm).clamp(0.0, 1.0),
         }
     }
-
-    /// sin² of the polar angle, x² + y².
-    pub fn sin2(&self) -> f64 {
-        self.x * self.x + self.y * self.y
-    }
 }
 
 /// sin and cos of a polar angle in degrees, the cosine from the complement
