@@ -854,6 +854,39 @@ mod tests {
         assert_eq!(count(short.chain(tail()).collect()), quarter - 1);
     }
 
+    /// Under layers, `accumulate` says whether it added anything: at the
+    /// mirror direction yes, where D underflows (m = 0.01, 60° off) no,
+    /// and then it leaves `out` as it was.
+    #[test]
+    fn an_overlaid_accumulate_says_whether_it_added() {
+        let index = IndexSamples::new(vec![500.0, 600.0], vec![1.2, 0.5], vec![2.0, 4.0]).unwrap();
+        let layers = crate::model::layers::Layers {
+            count: 1,
+            optical_depth: vec![0.1, 0.2],
+        };
+        let overlay = crate::model::overlay::Overlay::new(&[1.0, 1.0], Some(layers), None);
+        let terms = SpectralTerms::new(&index, None).with_overlay(overlay);
+        let r = Roughness::isotropic(0.01).unwrap();
+        let mut out = [0.0; 2];
+        assert!(terms.accumulate(
+            &Pair::in_plane_deg(30.0, 30.0, 0.0),
+            &r,
+            Model::Physical,
+            1.0,
+            &mut out
+        ));
+        assert!(out.iter().all(|v| *v > 0.0), "{out:?}");
+        let mut far = [7.0; 2];
+        assert!(!terms.accumulate(
+            &Pair::in_plane_deg(30.0, 30.0, 180.0),
+            &r,
+            Model::Physical,
+            1.0,
+            &mut far
+        ));
+        assert_eq!(far, [7.0; 2]);
+    }
+
     /// The overlay a scene's terms carry, and the varnish index per
     /// wavelength that the coating's overlay is built on.
     #[test]
