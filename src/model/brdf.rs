@@ -854,37 +854,52 @@ mod tests {
         assert_eq!(count(short.chain(tail()).collect()), quarter - 1);
     }
 
-    /// Under layers, `accumulate` says whether it added anything: at the
-    /// mirror direction yes, where D underflows (m = 0.01, 60° off) no,
-    /// and then it leaves `out` as it was.
+    /// Under layers, `accumulate` says whether it added anything and adds
+    /// weight · A · f_metal, A = exp(−τ(1/cos ψ + 1/cos θ)) without a
+    /// varnish (docs/model.md §4.1): at the mirror direction a value, where D
+    /// underflows (m = 0.01, 60° off) nothing, `out` left as it was — unless
+    /// an opaque white is printed, whose diffuse term is there everywhere.
     #[test]
-    fn an_overlaid_accumulate_says_whether_it_added() {
+    fn an_overlaid_accumulate_adds_the_attenuated_lobe_and_says_so() {
+        use crate::model::print::{Ink, InkLayer, Print};
         let index = IndexSamples::new(vec![500.0, 600.0], vec![1.2, 0.5], vec![2.0, 4.0]).unwrap();
+        let tau = [0.1, 0.2];
         let layers = crate::model::layers::Layers {
             count: 1,
-            optical_depth: vec![0.1, 0.2],
+            optical_depth: tau.to_vec(),
         };
         let overlay = crate::model::overlay::Overlay::new(&[1.0, 1.0], Some(layers), None);
-        let terms = SpectralTerms::new(&index, None).with_overlay(overlay);
+        let bare = SpectralTerms::new(&index, None);
+        let terms = bare.clone().with_overlay(overlay);
         let r = Roughness::isotropic(0.01).unwrap();
+        let mirror = Pair::in_plane_deg(30.0, 30.0, 0.0);
+        let mut metal = [0.0; 2];
+        assert!(bare.accumulate(&mirror, &r, Model::Physical, 0.5, &mut metal));
         let mut out = [0.0; 2];
-        assert!(terms.accumulate(
-            &Pair::in_plane_deg(30.0, 30.0, 0.0),
-            &r,
-            Model::Physical,
-            1.0,
-            &mut out
-        ));
-        assert!(out.iter().all(|v| *v > 0.0), "{out:?}");
-        let mut far = [7.0; 2];
-        assert!(!terms.accumulate(
-            &Pair::in_plane_deg(30.0, 30.0, 180.0),
-            &r,
-            Model::Physical,
-            1.0,
-            &mut far
-        ));
-        assert_eq!(far, [7.0; 2]);
+        assert!(terms.accumulate(&mirror, &r, Model::Physical, 0.5, &mut out));
+        let path = 2.0 / 30f64.to_radians().cos();
+        for j in 0..2 {
+            let want = metal[j] * (-tau[j] * path).exp();
+            assert!(
+                want > 0.0 && (out[j] - want).abs() <= 1e-14 * want,
+                "{j}: {out:?} vs {want}"
+            );
+        }
+        let far = Pair::in_plane_deg(30.0, 30.0, 180.0);
+        let mut untouched = [7.0; 2];
+        assert!(!terms.accumulate(&far, &r, Model::Physical, 1.0, &mut untouched));
+        assert_eq!(untouched, [7.0; 2]);
+        let white = Print::new(vec![Ink {
+            name: "white".into(),
+            coverage: 1.0,
+            layer: InkLayer::Opaque(vec![0.8, 0.8]),
+        }])
+        .unwrap();
+        let printed = crate::model::overlay::Overlay::new(&[1.0, 1.0], None, Some(&white));
+        let terms = bare.with_overlay(printed);
+        let mut diffuse = [0.0; 2];
+        assert!(terms.accumulate(&far, &r, Model::Physical, 1.0, &mut diffuse));
+        assert!(diffuse.iter().all(|v| *v > 0.0), "{diffuse:?}");
     }
 
     /// The overlay a scene's terms carry, and the varnish index per
