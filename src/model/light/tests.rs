@@ -678,6 +678,15 @@ fn typical_evaluations_count_the_first_pass() {
         typical_evaluations(&both, &at, &r, &limits),
         n_psi * POINTS_PER_PANEL * n_phi * POINTS_PER_PANEL
     );
+    // A 2-D integral's ψ points are held to its panels per dimension.
+    let one_panel = QuadratureLimits {
+        max_panels_2d: 1,
+        ..QuadratureLimits::default()
+    };
+    assert_eq!(
+        typical_evaluations(&both, &at, &r, &one_panel),
+        POINTS_PER_PANEL * POINTS_PER_PANEL
+    );
     let point = Light::Point(PointSource::new(100.0, 10.0).unwrap());
     let n = (2.0f64 * 20.0 / (0.2 * 100.0)).ceil() as usize; // 2
     assert_eq!(
