@@ -83,6 +83,20 @@ async fn fit(app: &App, body: &Value) -> Value {
     answer
 }
 
+/// `text` percent-encoded for a query (every byte but ASCII letters and
+/// digits).
+fn url_encoded(text: &str) -> String {
+    text.bytes()
+        .map(|b| {
+            if b.is_ascii_alphanumeric() {
+                (b as char).to_string()
+            } else {
+                format!("%{b:02X}")
+            }
+        })
+        .collect()
+}
+
 fn parameter(answer: &Value, name: &str) -> (f64, f64) {
     let p = &answer["parameters"][name];
     (
@@ -355,16 +369,7 @@ async fn glints_own_cgats_fits_back() {
         .await;
     assert_eq!(status, 200);
     let request = json!({"scene": gold(0.3), "free": ["m"]}).to_string();
-    let query: String = request
-        .bytes()
-        .map(|b| {
-            if b.is_ascii_alphanumeric() {
-                (b as char).to_string()
-            } else {
-                format!("%{b:02X}")
-            }
-        })
-        .collect();
+    let query = url_encoded(&request);
     let r = app
         .request(
             "POST",
@@ -578,17 +583,7 @@ async fn glints_own_cxf_fits_back() {
         if objective == "de2000" {
             request["wavelengths_nm"] = json!({"start": 380, "stop": 780, "step": 10});
         }
-        let query: String = request
-            .to_string()
-            .bytes()
-            .map(|b| {
-                if b.is_ascii_alphanumeric() {
-                    (b as char).to_string()
-                } else {
-                    format!("%{b:02X}")
-                }
-            })
-            .collect();
+        let query = url_encoded(&request.to_string());
         let r = app
             .request(
                 "POST",

@@ -646,6 +646,22 @@ fn run(
         Objective::SpectralRms => needed.evaluated.len(),
     };
     let m = p.measurements.len() * per;
+    // The context of one candidate: the request's scene with its material,
+    // and the material's index on the evaluated wavelengths.
+    let context_of = |material: &Material, index: IndexSamples| {
+        let mut scene = p.scene.clone();
+        scene.material = material.clone();
+        Context {
+            scene,
+            index,
+            free: &p.free,
+            needed: needed.clone(),
+            include_spectrum,
+            limits,
+            fits,
+            cancel,
+        }
+    };
     let mut best: Option<CandidateFit> = None;
     let mut tried: Vec<Json> = Vec::new();
     let mut effort = Effort::default();
@@ -663,18 +679,7 @@ fn run(
             }
             Err(e) => return Err(e),
         };
-        let mut scene = p.scene.clone();
-        scene.material = candidate.material.clone();
-        let context = Context {
-            scene,
-            index,
-            free: &p.free,
-            needed: needed.clone(),
-            include_spectrum,
-            limits,
-            fits,
-            cancel,
-        };
+        let context = context_of(&candidate.material, index);
         let residuals = |x: &[f64]| -> Result<Vec<f64>, ApiError> {
             let predicted = context.colors_at(x, &planes, p.measurements.len())?;
             let mut r = Vec::with_capacity(m);
@@ -758,20 +763,10 @@ fn run(
     };
     let candidate = &p.candidates[best.candidate];
     let s = &best.solution;
-    let mut scene = p.scene.clone();
-    scene.material = candidate.material.clone();
-    let context = Context {
-        index: candidate
-            .material
-            .sample(&needed.evaluated, "scene.material")?,
-        scene,
-        free: &p.free,
-        needed: needed.clone(),
-        include_spectrum,
-        limits,
-        fits,
-        cancel,
-    };
+    let index = candidate
+        .material
+        .sample(&needed.evaluated, "scene.material")?;
+    let context = context_of(&candidate.material, index);
     let predicted_at_measurements = context.colors_at(&s.x, &planes, p.measurements.len())?;
     let standard: Vec<Geometry> = PREDICTED_ASPECULAR_DEG
         .iter()
