@@ -687,8 +687,11 @@ fn typical_evaluations_count_the_first_pass() {
         typical_evaluations(&both, &at, &r, &one_panel),
         POINTS_PER_PANEL * POINTS_PER_PANEL
     );
-    let point = Light::Point(PointSource::new(100.0, 10.0).unwrap());
-    let n = (2.0f64 * 20.0 / (0.2 * 100.0)).ceil() as usize; // 2
+    // A disc of radius 27 at 100: its 54 across, over half a lobe of
+    // 0.2 rad · 100, is 5.4 panels, so 6.
+    let point = Light::Point(PointSource::new(100.0, 27.0).unwrap());
+    let n = (2.0f64 * 54.0 / (0.2 * 100.0)).ceil() as usize;
+    assert_eq!(n, 6);
     assert_eq!(
         typical_evaluations(&point, &at, &r, &limits),
         (n * POINTS_PER_PANEL).pow(2)
