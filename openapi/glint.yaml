@@ -1530,8 +1530,9 @@ paths:
         or `xyz` measurements; CIEDE2000 with k_L = k_C = k_H = 1) or of
         weight × the mean squared radiance-factor difference
         (`spectral_rms`, for spectra). Three deterministic starts are tried
-        (the scene's values first), and with `metal` free every candidate
-        metal; the best is kept.
+        (the scene's values first) and, with a slope free, a fourth, the best
+        of a 12-point scan of the slopes in log m; with `metal` free, for every
+        candidate metal; the best is kept.
 
         **Geometry.** A measurement at incidence ψ and aspecular angle γ (in
         the plane of incidence, from the mirror direction towards the light,
