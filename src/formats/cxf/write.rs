@@ -202,8 +202,8 @@ impl Xml {
         }
     }
 
-    fn start(&mut self, name: &str, attributes: &[(&str, &str)], empty: bool) {
-        self.indent();
+    /// `<name` and its attributes, escaped.
+    fn tag(&mut self, name: &str, attributes: &[(&str, &str)]) {
         self.out.push('<');
         self.out.push_str(name);
         for (k, v) in attributes {
@@ -213,6 +213,11 @@ impl Xml {
             self.out.push_str(&escaped(v));
             self.out.push('"');
         }
+    }
+
+    fn start(&mut self, name: &str, attributes: &[(&str, &str)], empty: bool) {
+        self.indent();
+        self.tag(name, attributes);
         self.out.push_str(if empty { "/>\n" } else { ">\n" });
         if !empty {
             self.depth += 1;
@@ -237,15 +242,7 @@ impl Xml {
 
     fn leaf(&mut self, name: &str, attributes: &[(&str, &str)], text: &str) {
         self.indent();
-        self.out.push('<');
-        self.out.push_str(name);
-        for (k, v) in attributes {
-            self.out.push(' ');
-            self.out.push_str(k);
-            self.out.push_str("=\"");
-            self.out.push_str(&escaped(v));
-            self.out.push('"');
-        }
+        self.tag(name, attributes);
         self.out.push('>');
         self.out.push_str(&escaped(text));
         self.out.push_str("</");
