@@ -410,38 +410,49 @@ struct Spec {
     increment_nm: Option<f64>,
 }
 
+/// The text of `element`, which must be one of the schema's `names` for a
+/// `what` (at `path`).
+fn schema_name(
+    element: &Element,
+    names: &[&str],
+    what: &str,
+    path: &str,
+) -> Result<String, CxfError> {
+    let name = element.text.trim();
+    if !names.contains(&name) {
+        return Err(CxfError::new(
+            format!(
+                "{what} '{name}' is not a CxF3 {what} ({})",
+                names.join(", ")
+            ),
+            path,
+        ));
+    }
+    Ok(name.to_string())
+}
+
 /// Reads one ColorSpecification (at `path`).
 fn read_spec(spec: &Element, path: &str) -> Result<Spec, CxfError> {
     let (mut illuminant, mut observer) = (None, None);
     if let Some(t) = spec.child(Ns::Cxf, "TristimulusSpec") {
         let tp = format!("{path}/TristimulusSpec");
         if let Some(i) = t.child(Ns::Cxf, "Illuminant") {
-            let name = i.text.trim();
-            if !ILLUMINANTS.contains(&name) {
-                return Err(CxfError::new(
-                    format!(
-                        "illuminant '{name}' is not a CxF3 illuminant ({})",
-                        ILLUMINANTS.join(", ")
-                    ),
-                    format!("{tp}/Illuminant"),
-                ));
-            }
-            illuminant = Some(name.to_string());
+            illuminant = Some(schema_name(
+                i,
+                &ILLUMINANTS,
+                "illuminant",
+                &format!("{tp}/Illuminant"),
+            )?);
         } else if t.child(Ns::Cxf, "CustomIlluminant").is_some() {
             illuminant = Some("Custom".to_string());
         }
         if let Some(o) = t.child(Ns::Cxf, "Observer") {
-            let name = o.text.trim();
-            if !OBSERVERS.contains(&name) {
-                return Err(CxfError::new(
-                    format!(
-                        "observer '{name}' is not a CxF3 observer ({})",
-                        OBSERVERS.join(", ")
-                    ),
-                    format!("{tp}/Observer"),
-                ));
-            }
-            observer = Some(name.to_string());
+            observer = Some(schema_name(
+                o,
+                &OBSERVERS,
+                "observer",
+                &format!("{tp}/Observer"),
+            )?);
         }
     }
     let mp = format!("{path}/MeasurementSpec");
