@@ -395,18 +395,21 @@ mod tests {
         assert_eq!(s.uncertainty[0], None);
     }
 
-    /// Rosenbrock's valley (r = (10(y − x²), 1 − x)): a curved problem the
-    /// minimiser must follow to (1, 1).
+    /// Rosenbrock's valley, r = (10(y − x²), 1 − x): a curved problem with
+    /// its minimum at (1, 1).
+    fn rosenbrock(x: &[f64]) -> Result<Vec<f64>, ()> {
+        Ok(vec![10.0 * (x[1] - x[0] * x[0]), 1.0 - x[0]])
+    }
+
+    const ROSENBROCK_BOUNDS: [Parameter; 2] = [
+        Parameter { lo: -3.0, hi: 3.0 },
+        Parameter { lo: -3.0, hi: 3.0 },
+    ];
+
+    /// The minimiser follows Rosenbrock's valley to (1, 1).
     #[test]
     fn rosenbrock_converges() {
-        let residuals = |x: &[f64]| -> Result<Vec<f64>, ()> {
-            Ok(vec![10.0 * (x[1] - x[0] * x[0]), 1.0 - x[0]])
-        };
-        let bounds = [
-            Parameter { lo: -3.0, hi: 3.0 },
-            Parameter { lo: -3.0, hi: 3.0 },
-        ];
-        let s = solve(&bounds, &[-1.2, 1.0], 2, &residuals, 20_000).unwrap();
+        let s = solve(&ROSENBROCK_BOUNDS, &[-1.2, 1.0], 2, &rosenbrock, 20_000).unwrap();
         assert!(
             (s.x[0] - 1.0).abs() < 1e-6 && (s.x[1] - 1.0).abs() < 1e-6,
             "{:?}",
@@ -430,14 +433,7 @@ mod tests {
             solve(&bounds, &[0.5], 1, &failing, 1000).unwrap_err(),
             "cancelled"
         );
-        let slow = |x: &[f64]| -> Result<Vec<f64>, ()> {
-            Ok(vec![10.0 * (x[1] - x[0] * x[0]), 1.0 - x[0]])
-        };
-        let wide = [
-            Parameter { lo: -3.0, hi: 3.0 },
-            Parameter { lo: -3.0, hi: 3.0 },
-        ];
-        let s = solve(&wide, &[-1.2, 1.0], 2, &slow, 6).unwrap();
+        let s = solve(&ROSENBROCK_BOUNDS, &[-1.2, 1.0], 2, &rosenbrock, 6).unwrap();
         assert!(!s.termination.converged, "{:?}", s.termination);
         // max(6, 3·5) + 2·2 + 1.
         assert!(s.evaluations <= 20, "{}", s.evaluations);
