@@ -24,16 +24,21 @@ fn observation(gamma: f64) -> (f64, f64) {
     (s.abs(), if s >= 0.0 { 0.0 } else { 180.0 })
 }
 
-/// L*a*b* of `scene` at 45°/γ in a plane at azimuth 0 (via /v1/color).
-async fn lab_of(app: &App, scene: &Value, gammas: &[f64]) -> Vec<[f64; 3]> {
-    let mut body = scene.clone();
-    body["geometry"] = gammas
+/// The /v1/color geometries of 45°/γ for each aspecular angle γ.
+fn geometries(gammas: &[f64]) -> Value {
+    gammas
         .iter()
         .map(|&g| {
             let (t, p) = observation(g);
             json!({"incidence_deg": 45, "observation_deg": t, "azimuth_deg": p})
         })
-        .collect();
+        .collect()
+}
+
+/// L*a*b* of `scene` at 45°/γ in a plane at azimuth 0 (via /v1/color).
+async fn lab_of(app: &App, scene: &Value, gammas: &[f64]) -> Vec<[f64; 3]> {
+    let mut body = scene.clone();
+    body["geometry"] = geometries(gammas);
     let (status, answer) = app.post("/v1/color", &body).await;
     assert_eq!(status, 200, "{answer}");
     answer["results"]
@@ -280,13 +285,7 @@ async fn varnish_and_layer_come_back_from_spectra() {
         "varnish": {"index": 1.55, "layers": [{"optical_depth": {"wavelengths_nm": grid, "values": tau}}]},
     });
     let mut body = truth.clone();
-    body["geometry"] = ASPECULAR
-        .iter()
-        .map(|&g| {
-            let (t, p) = observation(g);
-            json!({"incidence_deg": 45, "observation_deg": t, "azimuth_deg": p})
-        })
-        .collect();
+    body["geometry"] = geometries(&ASPECULAR);
     body["include_spectrum"] = json!(true);
     body["wavelengths_nm"] = json!({"start": 400, "stop": 700, "step": 10});
     let (status, color) = app.post("/v1/color", &body).await;
