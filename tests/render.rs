@@ -124,7 +124,7 @@ async fn a_white_lambertian_plate_facing_the_light_is_the_illuminants_white_in_o
     assert_eq!(plan["hits"], 192);
     assert_eq!(plan["evaluations"], 1);
     assert_eq!(plan["shared_geometries"], 191);
-    // `fast` is asked for in vain, and the plan says so.
+    // `fast` is asked for in vain at 192 samples, and the plan says so.
     let mut fast = body(white.clone());
     fast["precision"] = json!("fast");
     let (_, _, plan, _) = render(&app, &fast, "?format=npy").await;
@@ -245,6 +245,60 @@ async fn brushing_follows_the_can_axial_strokes_spread_the_highlight_around_it()
     assert!(
         axial_cols > round_cols && round_rows > axial_rows,
         "axial {axial_rows}×{axial_cols}, circumferential {round_rows}×{round_cols}"
+    );
+}
+
+/// `precision: "fast"` renders the collimated lights' geometries through
+/// the fast path. Its promise is on each geometry's spectrum: within 2e-5
+/// of exact, relative, or of the largest value for values below 1e-6 of it.
+/// XYZ is a sum of the spectrum with non-negative weights, so a pixel none
+/// of whose wavelengths is negligible is within 2e-5 of exact, relative:
+/// asserted for every pixel above 1e-3 of the brightest (a metal's spectrum
+/// varies far less than 1e3 across the visible), the others within 2e-5 of
+/// the brightest. A wrong stroke frame (σ) would miss by far more.
+#[tokio::test]
+async fn a_fast_render_is_within_the_fast_promise_of_the_exact_one() {
+    let app = app();
+    let brushed = json!({"m_parallel": 0.08, "m_perpendicular": 0.3, "stroke_azimuth_deg": 70});
+    let exact = can(brushed, 72);
+    let mut fast = exact.clone();
+    fast["precision"] = json!("fast");
+    let (_, _, exact_plan, exact_xyz) = render(&app, &exact, "?format=npy").await;
+    let (status, _, plan, fast_xyz) = render(&app, &fast, "?format=npy").await;
+    assert_eq!(status, 200);
+    assert_eq!(exact_plan["precision"], "exact");
+    assert_eq!(plan["precision"], "fast", "{plan}");
+    assert!(plan.get("precision_note").is_none(), "{plan}");
+    assert_eq!(plan["fast"]["rel_error_bound"], 2e-5);
+    assert_eq!(plan["evaluations"], exact_plan["evaluations"]);
+    let ((_, exact_xyz), (_, fast_xyz)) = (npy(&exact_xyz), npy(&fast_xyz));
+    let brightest = exact_xyz.iter().copied().fold(0.0, f64::max);
+    assert!(brightest > 1.0, "a highlight: {brightest}");
+    let mut relative = 0;
+    for (e, f) in exact_xyz.iter().zip(&fast_xyz) {
+        // 1e-7: the float32 of the .npy.
+        if *e >= 1e-3 * brightest {
+            assert!((f - e).abs() <= (2e-5 + 1e-7) * e, "{f} vs {e}");
+            relative += 1;
+        } else {
+            assert!((f - e).abs() <= 2e-5 * brightest, "{f} vs {e}");
+        }
+    }
+    assert!(relative > 1000, "{relative} pixels held relative");
+    // A second lamp of 5° is integrated exactly, and the plan says so; the
+    // first lamp's geometries still go through the fast path.
+    fast["lights"].as_array_mut().unwrap().push(
+        json!({"type": "directional", "direction": [1, -2, 1], "irradiance": 1, "angular_diameter_deg": 5}),
+    );
+    let (status, _, plan, _) = render(&app, &fast, "?format=npy").await;
+    assert_eq!(status, 200);
+    assert_eq!(plan["precision"], "fast");
+    assert!(
+        plan["precision_note"]
+            .as_str()
+            .unwrap()
+            .contains("angular size are integrated exactly"),
+        "{plan}"
     );
 }
 

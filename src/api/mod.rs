@@ -693,8 +693,11 @@ async fn render(state: AppState, request: Request) -> Result<Response, ApiError>
         "/v1/render",
         limit_s,
         move |s, cancel| {
-            render::parse_render(&bytes, &s.db, &s.limits, answer, cancel)?
-                .answer(cancel, s.limits.timeout_s)
+            render::parse_render(&bytes, &s.db, &s.limits, answer, cancel)?.answer(
+                &s.fits,
+                cancel,
+                s.limits.timeout_s,
+            )
         },
     )
     .await?;

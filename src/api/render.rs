@@ -653,12 +653,13 @@ impl RenderRequest {
     /// Renders and encodes the answer.
     pub fn answer(
         &self,
+        fits: &crate::engine::FitCache,
         cancel: &std::sync::atomic::AtomicBool,
         limit_s: f64,
     ) -> Result<Rendered, ApiError> {
         let out = self
             .job
-            .run(cancel)
+            .run(fits, cancel)
             .map_err(|Cancelled| ApiError::timeout(limit_s))?;
         let (w, h) = (self.job.camera.width, self.job.camera.height);
         let (body, content_type) = match self.answer {

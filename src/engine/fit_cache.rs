@@ -56,13 +56,13 @@ impl FitCache {
     }
 
     /// The fits of `indices` if the cache holds every one of them.
-    pub(super) fn cached_fits(&self, indices: &[FresnelIndex]) -> Option<Vec<Option<FresnelFit>>> {
+    pub(crate) fn cached_fits(&self, indices: &[FresnelIndex]) -> Option<Vec<Option<FresnelFit>>> {
         self.cached(indices).into_iter().collect()
     }
 
     /// The fits of `indices`: from the cache, the missing ones fitted across
     /// the pool and remembered.
-    pub(super) fn fits_of(&self, indices: &[FresnelIndex]) -> Vec<Option<FresnelFit>> {
+    pub(crate) fn fits_of(&self, indices: &[FresnelIndex]) -> Vec<Option<FresnelFit>> {
         let mut fits = self.cached(indices);
         let missing: Vec<usize> = (0..indices.len()).filter(|&j| fits[j].is_none()).collect();
         self.stats

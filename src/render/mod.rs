@@ -21,6 +21,7 @@ pub mod object;
 pub mod tone;
 pub mod vector;
 
+use std::f64::consts::PI;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
@@ -28,11 +29,17 @@ use foldhash::HashMap;
 use rayon::prelude::*;
 
 use crate::color::tristimulus::TristimulusWeights;
+use crate::engine::{
+    FastPlan, FitCache, Precision, FAST_MIN_GEOMETRIES, FAST_MIN_GEOMETRIES_CACHED,
+};
+use crate::model::fast::{self, FastScene};
+use crate::model::geometry::Pair;
 use crate::model::light::evaluate_until;
 use crate::model::{
     ExtendedMethod, ExtendedSource, Geometry, Light, QuadratureLimits, Roughness, SpectralTerms,
     Surface, Weighting,
 };
+use crate::parallel::Executor;
 use camera::Camera;
 use frame::{frame_angles, model_angles, ModelAngles};
 use object::Object;
@@ -138,8 +145,9 @@ pub struct RenderJob {
     /// Coverage maps of the print's inks, if any (`terms` then has the
     /// print's overlay, whose coverages the maps replace pixel by pixel).
     pub artwork: Option<Artwork>,
-    /// The precision the scene asked for; renders are evaluated exactly.
-    pub precision: crate::engine::Precision,
+    /// The precision the scene asked for: `fast` evaluates the collimated
+    /// lights' geometries through the fast path ([`RenderJob::run`]).
+    pub precision: Precision,
 }
 
 /// What a render did, for its plan.
@@ -168,12 +176,15 @@ pub struct RenderPlan {
     pub coverage_combinations: Option<usize>,
     /// Lights.
     pub lights: usize,
-    /// What the model was evaluated with: `exact` (renders have no fast
-    /// path yet).
-    pub precision: crate::engine::Precision,
-    /// Why `fast` was asked for and `exact` used.
+    /// What the model was evaluated with: `fast` when the fast path
+    /// evaluated the collimated lights' geometries, else `exact`.
+    pub precision: Precision,
+    /// Why `fast` was asked for and (some of) the render evaluated exactly.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub precision_note: Option<&'static str>,
+    /// With `fast`: its promise and what it recomputed exactly.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fast: Option<FastPlan>,
     /// The absorbing layers under the varnish, if any.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub layers: Option<crate::engine::LayersPlan>,
@@ -205,7 +216,24 @@ pub struct Cancelled;
 
 /// A geometry to evaluate: the light, the four angles' bits and, with an
 /// artwork, the levels of its coverage maps there (0 without).
-type Key = (u8, [u64; 4], Levels);
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Key {
+    light: u8,
+    bits: [u64; 4],
+    levels: Levels,
+}
+
+impl std::hash::Hash for Key {
+    /// Whole words: the levels' eight u16 as two u64, not eight writes
+    /// (keying is a good part of a render that shares nothing).
+    fn hash<H: std::hash::Hasher>(&self, state: &mut H) {
+        state.write_u8(self.light);
+        self.bits.iter().for_each(|&b| state.write_u64(b));
+        for four in self.levels.chunks(4) {
+            state.write_u64(four.iter().fold(0, |w, &l| (w << 16) | l as u64));
+        }
+    }
+}
 
 /// The coverage maps' levels at a point, one per ink of the print.
 type Levels = [u16; crate::model::print::MAX_INKS];
@@ -287,20 +315,13 @@ impl RenderJob {
         spectrum: &mut [f64],
         cancel: &AtomicBool,
     ) -> [f64; 3] {
-        let (light, bits, _) = key;
-        let light = &self.lights[*light as usize];
-        let [psi, theta, phi, sigma] = bits.map(f64::from_bits);
+        let light = &self.lights[key.light as usize];
+        let [psi, theta, phi, sigma] = key.bits.map(f64::from_bits);
         let Ok(geometry) = Geometry::new(psi, theta, phi) else {
             return [0.0; 3];
         };
-        let roughness = Roughness::anisotropic(
-            self.surface.roughness.m_par(),
-            self.surface.roughness.m_perp(),
-            sigma,
-        )
-        .unwrap_or(self.surface.roughness);
         let surface = Surface {
-            roughness,
+            roughness: self.roughness_at(sigma),
             ..self.surface
         };
         evaluate_until(
@@ -313,12 +334,116 @@ impl RenderJob {
             cancel,
             spectrum,
         );
-        spectrum.iter_mut().for_each(|v| *v *= std::f64::consts::PI);
+        spectrum.iter_mut().for_each(|v| *v *= PI);
         light.weights.xyz(spectrum)
     }
 
-    /// Renders the picture; `Err(Cancelled)` as soon as `cancel` is set.
-    pub fn run(&self, cancel: &AtomicBool) -> Result<RenderOutput, Cancelled> {
+    /// The surface's roughness with its strokes at `sigma` in the model's
+    /// frame.
+    fn roughness_at(&self, sigma: f64) -> Roughness {
+        let r = self.surface.roughness;
+        Roughness::anisotropic(r.m_par(), r.m_perp(), sigma).unwrap_or(r)
+    }
+
+    /// Whether `light` is collimated in the model at every point it lights
+    /// (a point light is, at each point; a directional light of no angular
+    /// size is): the lights whose geometries the fast path covers.
+    fn is_collimated(light: &RenderLight) -> bool {
+        match light.kind {
+            LightKind::Directional {
+                angular_diameter_deg,
+                ..
+            } => angular_diameter_deg == 0.0,
+            LightKind::Point { .. } => true,
+        }
+    }
+
+    /// The fast path's scene for `precision: "fast"`, with the strokes along
+    /// x (each geometry's pair is turned into its stroke frame instead,
+    /// [`Self::stroke_frame_pair`]), or why the render is evaluated
+    /// exactly. The fast path covers the collimated lights and no artwork,
+    /// and pays its setup (F's fit per wavelength, from `fits`) from
+    /// [`FAST_MIN_GEOMETRIES`] samples, or [`FAST_MIN_GEOMETRIES_CACHED`] when
+    /// the fits are cached, as for `/v1/brdf`.
+    fn fast_scene(&self, fits: &FitCache) -> Result<FastScene, &'static str> {
+        if self.artwork.is_some() {
+            return Err("with an artwork's coverage maps renders are evaluated exactly");
+        }
+        let collimated = self
+            .lights
+            .iter()
+            .filter(|l| Self::is_collimated(l))
+            .count();
+        if collimated == 0 {
+            return Err("the fast path covers collimated light; lights with an angular size are integrated exactly");
+        }
+        let samples = self.camera.width * self.camera.height * self.camera.sample_offsets().len();
+        let (n_v, indices) = self.terms.per_wavelength();
+        let cached = fits.cached_fits(&indices);
+        let enough = match cached {
+            None => FAST_MIN_GEOMETRIES,
+            Some(_) => FAST_MIN_GEOMETRIES_CACHED,
+        };
+        if samples * collimated < enough {
+            return Err("below 4096 samples renders are evaluated exactly, which is as fast (fitting F per wavelength does not pay off; from 512 once these wavelengths' fits are cached by an earlier request)");
+        }
+        let fits = cached.unwrap_or_else(|| fits.fits_of(&indices));
+        let r = self.surface.roughness;
+        let along_x = Roughness::anisotropic(r.m_par(), r.m_perp(), 0.0).unwrap_or(r);
+        Ok(
+            FastScene::with_varnish(&along_x, self.surface.model, n_v, &indices, fits)
+                .with_overlay(self.terms.overlay().cloned()),
+        )
+    }
+
+    /// The pair of `key`'s geometry with h in the stroke frame of its σ:
+    /// what the fast scene, whose strokes lie along x, needs. `None` where
+    /// the angles are no geometry (such keys are evaluated one by one,
+    /// which gives 0).
+    fn stroke_frame_pair(&self, key: &Key) -> Option<Pair> {
+        let [psi, theta, phi, sigma] = key.bits.map(f64::from_bits);
+        let mut pair = Geometry::new(psi, theta, phi).ok()?.pair();
+        let (h_par, h_perp) = self
+            .roughness_at(sigma)
+            .to_stroke_frame(pair.h[0], pair.h[1]);
+        pair.h[0] = h_par;
+        pair.h[1] = h_perp;
+        Some(pair)
+    }
+
+    /// XYZ of the geometries of `keys`, whose terms are the render's own,
+    /// from their stroke-frame `pairs` through the fast path: their spectra
+    /// in blocks (in `spectra`, reused from tile to tile so that its pages
+    /// are faulted in once), within its promise of the exact spectra
+    /// relative to the largest of them; adds to `recomputed` the geometries
+    /// it recomputed exactly.
+    fn evaluate_fast(
+        &self,
+        scene: &FastScene,
+        (keys, pairs): (&[Key], &[Pair]),
+        spectra: &mut Vec<f64>,
+        recomputed: &mut usize,
+        cancel: &AtomicBool,
+    ) -> Result<Vec<[f64; 3]>, Cancelled> {
+        let nl = self.terms.len();
+        spectra.resize(pairs.len() * nl, 0.0);
+        let spectra = &mut spectra[..pairs.len() * nl];
+        *recomputed += scene
+            .evaluate(Executor::Pool, pairs, spectra, cancel)
+            .ok_or(Cancelled)?;
+        Ok(keys
+            .par_iter()
+            .zip(spectra.par_chunks_mut(nl))
+            .map(|(key, spectrum)| {
+                spectrum.iter_mut().for_each(|v| *v *= PI);
+                self.lights[key.light as usize].weights.xyz(spectrum)
+            })
+            .collect())
+    }
+
+    /// Renders the picture with the fast path's fits from `fits`;
+    /// `Err(Cancelled)` as soon as `cancel` is set.
+    pub fn run(&self, fits: &FitCache, cancel: &AtomicBool) -> Result<RenderOutput, Cancelled> {
         let started = std::time::Instant::now();
         let (w, h) = (self.camera.width, self.camera.height);
         let offsets = self.camera.sample_offsets();
@@ -326,7 +451,9 @@ impl RenderJob {
         let mut xyz = vec![0.0; w * h * 3];
         let mut coverage = vec![0.0; w * h];
         let mut geometry = self.geometry_aov.then(|| vec![-1.0; w * h * 4]);
-        let mut shared: HashMap<Key, [f64; 3]> = HashMap::default();
+        // Each geometry's slot in `values`, for sharing.
+        let mut slots: HashMap<Key, u32> = HashMap::default();
+        let mut values: Vec<[f64; 3]> = Vec::new();
         // With an artwork, the spectral terms of each combination of levels.
         let mut terms: HashMap<Levels, Arc<SpectralTerms>> = HashMap::default();
         let mut combinations = 0;
@@ -335,12 +462,23 @@ impl RenderJob {
             samples_per_pixel: spp,
             wavelengths: self.terms.len(),
             lights: self.lights.len(),
-            precision_note: (self.precision == crate::engine::Precision::Fast)
-                .then_some("renders are evaluated exactly: the fast path does not cover them yet"),
             layers: crate::engine::LayersPlan::of(&self.terms),
             print: crate::engine::PrintPlan::of(&self.terms),
             ..RenderPlan::default()
         };
+        let fast = match self.precision {
+            Precision::Fast => self
+                .fast_scene(fits)
+                .map_err(|note| plan.precision_note = Some(note))
+                .ok(),
+            Precision::Exact => None,
+        };
+        if fast.is_some() && self.lights.iter().any(|l| !Self::is_collimated(l)) {
+            plan.precision_note =
+                Some("the lights with an angular size are integrated exactly; the others' geometries go through the fast path");
+        }
+        let mut recomputed = 0;
+        let mut spectra = Vec::new();
         let nl = self.terms.len();
         for tile in (0..h).step_by(TILE_ROWS) {
             if cancel.load(Ordering::Relaxed) {
@@ -357,33 +495,65 @@ impl RenderJob {
                     (records, hits)
                 })
                 .collect();
-            // The tile's geometries not evaluated yet, once each.
+            // Each record's slot; the tile's geometries not evaluated yet
+            // get the next ones, in order.
             let mut fresh: Vec<Key> = Vec::new();
+            let mut record_slots: Vec<u32> = Vec::new();
             for (records, hits) in &keyed {
                 plan.hits += hits.iter().sum::<usize>();
                 plan.lit_samples += records.len();
                 for (_, key, _) in records {
-                    if !shared.contains_key(key) {
-                        shared.insert(*key, [f64::NAN; 3]);
+                    let next = (values.len() + fresh.len()) as u32;
+                    record_slots.push(*slots.entry(*key).or_insert_with(|| {
                         fresh.push(*key);
-                    }
+                        next
+                    }));
                 }
             }
             // The terms of each new combination of coverages.
             if let Some(artwork) = &self.artwork {
                 for key in &fresh {
-                    terms.entry(key.2).or_insert_with(|| {
+                    terms.entry(key.levels).or_insert_with(|| {
                         combinations += 1;
-                        self.terms_at(artwork, &key.2)
+                        self.terms_at(artwork, &key.levels)
                     });
                 }
             }
-            let values: Vec<[f64; 3]> = fresh
+            // The fast path's geometries with their pairs, and the others
+            // one by one.
+            let (mut quick, mut slow) = (Vec::new(), Vec::new());
+            for (i, key) in fresh.iter().enumerate() {
+                let pair = fast
+                    .as_ref()
+                    .filter(|_| Self::is_collimated(&self.lights[key.light as usize]))
+                    .and_then(|_| self.stroke_frame_pair(key));
+                match pair {
+                    Some(pair) => quick.push((i, *key, pair)),
+                    None => slow.push(i),
+                }
+            }
+            let mut fresh_values = vec![[0.0; 3]; fresh.len()];
+            if let Some(scene) = &fast {
+                let keys: Vec<Key> = quick.iter().map(|q| q.1).collect();
+                let pairs: Vec<Pair> = quick.iter().map(|q| q.2).collect();
+                let quick_values = self.evaluate_fast(
+                    scene,
+                    (&keys, &pairs),
+                    &mut spectra,
+                    &mut recomputed,
+                    cancel,
+                )?;
+                for (q, v) in quick.iter().zip(quick_values) {
+                    fresh_values[q.0] = v;
+                }
+            }
+            let slow_values: Vec<[f64; 3]> = slow
                 .par_iter()
                 .map_init(
                     || vec![0.0; nl],
-                    |spectrum, key| {
-                        let t = terms.get(&key.2).map_or(&*self.terms, |t| &**t);
+                    |spectrum, &i| {
+                        let key = &fresh[i];
+                        let t = terms.get(&key.levels).map_or(&*self.terms, |t| &**t);
                         self.evaluate(key, t, spectrum, cancel)
                     },
                 )
@@ -391,20 +561,23 @@ impl RenderJob {
             if cancel.load(Ordering::Relaxed) {
                 return Err(Cancelled);
             }
-            plan.evaluations += fresh.len();
-            for (key, value) in fresh.iter().zip(values) {
-                shared.insert(*key, value);
+            for (&i, v) in slow.iter().zip(slow_values) {
+                fresh_values[i] = v;
             }
+            plan.evaluations += fresh.len();
+            values.extend(fresh_values);
+            let mut slot = record_slots.iter();
             for (records, _) in &keyed {
-                for (pixel, key, weight) in records {
-                    let v = shared[key];
+                for ((pixel, _, weight), &s) in records.iter().zip(&mut slot) {
+                    let v = values[s as usize];
                     for k in 0..3 {
                         xyz[pixel * 3 + k] += weight * v[k];
                     }
                 }
             }
-            if shared.len() > SHARED_TABLE {
-                shared.clear();
+            if slots.len() > SHARED_TABLE {
+                slots.clear();
+                values.clear();
             }
             // An artwork of many levels makes many overlays; those of past
             // tiles are only needed again where a combination repeats.
@@ -428,6 +601,16 @@ impl RenderJob {
                     }
                 }
             }
+        }
+        if let Some(scene) = &fast {
+            plan.precision = Precision::Fast;
+            plan.fast = Some(FastPlan {
+                rel_error_bound: fast::REL_ERROR,
+                negligible: fast::NEGLIGIBLE,
+                recomputed_geometries: recomputed,
+                exact_wavelengths: scene.exact_wavelengths(),
+                fresnel_series_degree: scene.max_degree(),
+            });
         }
         plan.shared_geometries = plan.lit_samples - plan.evaluations;
         plan.coverage_combinations = self.artwork.as_ref().map(|_| combinations);
@@ -488,7 +671,12 @@ impl RenderJob {
                     let bits = [a.incidence_deg, a.observation_deg, a.azimuth_deg, sigma]
                         .map(f64::to_bits);
                     let weight = irradiance * dot(hit.normal, to_light) / spp;
-                    f((y * w + x, (l as u8, bits, levels), weight));
+                    let key = Key {
+                        light: l as u8,
+                        bits,
+                        levels,
+                    };
+                    f((y * w + x, key, weight));
                 }
             }
         }
@@ -517,8 +705,8 @@ impl RenderJob {
             return Err(Cancelled);
         }
         let mut per_light = vec![0; self.lights.len()];
-        for (l, _, _) in &sets {
-            per_light[*l as usize] += 1;
+        for key in &sets {
+            per_light[key.light as usize] += 1;
         }
         Ok(per_light)
     }
