@@ -9,15 +9,23 @@ Mitsuba is installed only for this comparison, never as a dependency of the
 service:
 
     apt-get install libllvm19      # Mitsuba's LLVM back end (LLVM 15 aborts)
-    pip install mitsuba
+    pip install mitsuba==3.9.1     # in a venv
     python3 benches/peer_mitsuba.py [--threads 1] [--samples 4194304]
 
-It prints Mitsuba's BSDF evaluations per second (single precision, one
-wavelength: the `llvm_ad_mono` variant) and Glint's `brdf_exact_1lambda` and
-`brdf_exact_81lambda` and `brdf_fast_1lambda` figures from `glint bench --json` at
-the same thread count. Mitsuba is timed from f32 directions in its local frame
-(wi, wo); Glint's fast figure from f32 pairs in the stroke frame (h, cos psi,
-cos theta), and again from the f64 pairs its exact path starts from.
+It times Mitsuba's BSDF in two variants, single precision, from f32
+directions in its local frame (wi, wo):
+
+* `llvm_ad_mono`: one wavelength an evaluation, against Glint's 1-wavelength
+  figures (`brdf_exact_1lambda`, `brdf_fast_1lambda`);
+* `llvm_ad_spectral`: four wavelengths an evaluation, so its rate is counted
+  per (geometry, wavelength) sample, four to an evaluation, against Glint's
+  81-wavelength figures (`brdf_exact_81lambda`, `brdf_fast_81lambda`: samples
+  per (geometry, wavelength), from the f64 pairs, into f64 spectra).
+
+Then `glint bench --json` at the same thread count, in the same run, and the
+ratios. Glint's fast 1-wavelength figure is from f32 pairs in the stroke
+frame (h, cos psi, cos theta), and again from the f64 pairs its exact path
+starts from.
 """
 
 import argparse
@@ -30,21 +38,22 @@ import time
 
 
 def find_llvm():
-    for pattern in ("/usr/lib/llvm-19/lib/libLLVM*.so*", "/usr/lib/x86_64-linux-gnu/libLLVM-19*.so*"):
+    for pattern in ("/usr/lib/llvm-19/lib/libLLVM*.so*", "/usr/lib/x86_64-linux-gnu/libLLVM-19*.so*",
+                    "/usr/lib/x86_64-linux-gnu/libLLVM.so.19*"):
         hits = sorted(glob.glob(pattern))
         if hits:
             return hits[0]
     return None
 
 
-def mitsuba_rate(threads, samples, repeats=5):
+def mitsuba_rate(variant, threads, samples, repeats=5):
     llvm = find_llvm()
     if llvm:
         os.environ.setdefault("DRJIT_LIBLLVM_PATH", llvm)
     import drjit as dr
     import mitsuba as mi
 
-    mi.set_variant("llvm_ad_mono")
+    mi.set_variant(variant)
     dr.set_thread_count(threads)
     bsdf = mi.load_dict({
         "type": "roughconductor",
@@ -96,26 +105,42 @@ def main():
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--samples", type=int, default=1 << 22)
     args = parser.parse_args()
-    try:
-        peer = mitsuba_rate(args.threads, args.samples)
-    except Exception as error:  # noqa: BLE001 - report and carry on with Glint's side
-        print(f"mitsuba unavailable: {error}", file=sys.stderr)
-        peer = None
+    peer = {}
+    for variant in ("llvm_ad_mono", "llvm_ad_spectral"):
+        try:
+            peer[variant] = mitsuba_rate(variant, args.threads, args.samples)
+        except Exception as error:  # noqa: BLE001 - report and carry on with Glint's side
+            print(f"mitsuba {variant} unavailable: {error}", file=sys.stderr)
+    mono = peer.get("llvm_ad_mono")
+    # Four wavelengths an evaluation: per (geometry, wavelength) sample.
+    spectral_peer = 4 * peer["llvm_ad_spectral"] if "llvm_ad_spectral" in peer else None
     glint = glint_rates(args.threads)
     one = glint["brdf_exact_1lambda"]["samples_per_s"]
     spectral = glint["brdf_exact_81lambda"]["samples_per_s"]
     fast = glint["brdf_fast_1lambda"]["samples_per_s"]
     fast_f64 = glint["brdf_fast_1lambda"]["samples_per_s_from_f64_pairs"]
     fast_error = glint["brdf_fast_1lambda"]["max_rel_error"]
+    fast_spectral = glint["brdf_fast_81lambda"]["samples_per_s"]
+    fast_spectral_error = glint["brdf_fast_81lambda"]["max_rel_error"]
+
+    def against(value, reference):
+        return f"  ({value / reference:.2f}x the peer)" if reference else ""
+
     print(f"threads: {args.threads}")
-    if peer:
-        print(f"mitsuba roughconductor (llvm_ad_mono, f32): {peer:.3e} evaluations/s")
-    print(f"glint exact, 1 wavelength (f64):         {one:.3e} samples/s" + (f"  ({one / peer:.2f}x the peer)" if peer else ""))
-    print(f"glint exact, 81 wavelengths (f64):       {spectral:.3e} samples/s" + (f"  ({spectral / peer:.2f}x the peer)" if peer else ""))
-    print(f"glint fast, 1 wavelength (f32, max error {fast_error:.1e}), from f32 pairs: {fast:.3e} samples/s" + (f"  ({fast / peer:.2f}x the peer)" if peer else ""))
-    print(f"glint fast, 1 wavelength, from the f64 pairs exact starts from: {fast_f64:.3e} samples/s" + (f"  ({fast_f64 / peer:.2f}x the peer)" if peer else ""))
-    if peer:
-        print(f"81-wavelength spectrum: glint {81e9 / spectral:.0f} ns, 81 peer evaluations {81e9 / peer:.0f} ns")
+    if mono:
+        print(f"mitsuba roughconductor (llvm_ad_mono, f32): {mono:.3e} evaluations/s")
+    print(f"glint exact, 1 wavelength (f64):         {one:.3e} samples/s" + against(one, mono))
+    print(f"glint fast, 1 wavelength (f32, max error {fast_error:.1e}), from f32 pairs: {fast:.3e} samples/s" + against(fast, mono))
+    print(f"glint fast, 1 wavelength, from the f64 pairs exact starts from: {fast_f64:.3e} samples/s" + against(fast_f64, mono))
+    if spectral_peer:
+        print(f"mitsuba roughconductor (llvm_ad_spectral, f32, 4 wavelengths an evaluation): "
+              f"{peer['llvm_ad_spectral']:.3e} evaluations/s = {spectral_peer:.3e} wavelength samples/s")
+    print(f"glint exact, 81 wavelengths (f64):       {spectral:.3e} samples/s" + against(spectral, spectral_peer))
+    print(f"glint fast, 81 wavelengths (f32 lanes, f64 out, max error {fast_spectral_error:.1e}): "
+          f"{fast_spectral:.3e} samples/s" + against(fast_spectral, spectral_peer))
+    if spectral_peer:
+        print(f"81-wavelength spectrum: glint exact {81e9 / spectral:.0f} ns, fast {81e9 / fast_spectral:.0f} ns; "
+              f"the peer's 81 wavelengths {81e9 / spectral_peer:.0f} ns")
 
 
 if __name__ == "__main__":

@@ -3861,8 +3861,19 @@ components:
         layers: {type: object, description: 'The absorbing layers, as in the Plan of /v1/brdf.'}
         print: {type: object, description: 'The print''s overprints at its inks'' own coverages, as in the Plan of /v1/brdf (an artwork replaces them pixel by pixel).'}
         lights: {type: integer}
-        precision: {type: string, enum: [exact], description: 'Renders are evaluated exactly.'}
-        precision_note: {type: string, description: 'Present when `precision` `fast` was asked for: renders have no fast path yet.'}
+        precision:
+          type: string
+          enum: [exact, fast]
+          description: |
+            `fast` when the scene asked for it and the fast path evaluated
+            the collimated lights' geometries (directional lights without an
+            angular size, point lights): each geometry's spectrum within
+            `fast.rel_error_bound` of exact, relative, or of the largest
+            value of its tile of 32 rows for values below `fast.negligible`
+            of it; XYZ, a sum of the spectrum with non-negative weights,
+            inherits the bound. Otherwise `exact`.
+        precision_note: {type: string, description: 'Why `fast` was asked for and (some of) the render evaluated exactly: an artwork, lights with an angular size (integrated exactly), or fewer than 4096 samples (512 once the fits of F are cached).'}
+        fast: {$ref: '#/components/schemas/FastPlan'}
         compute_ms: {type: number}
     # ----------------------------------------------------- /v1/multiangle
     MultiangleRequest:

@@ -173,6 +173,97 @@ struct FastRates {
     recomputed: usize,
 }
 
+/// `precision: "fast"` samples (geometry, wavelength) per second at 81
+/// wavelengths per geometry over the pool, from the f64 pairs the exact path
+/// starts from into row-major f64 spectra (the service's path: the lobe once
+/// per geometry in f32 lanes, F's series per wavelength vectorised across
+/// the block's geometries), with the largest error against exact by the
+/// promise's rule; and the exact path's own at the same pairs.
+fn fast_spectral_samples_per_s(pairs: &[Pair], duration: Duration) -> (f64, f64) {
+    let wavelengths = 81;
+    let terms = terms(wavelengths);
+    let s = surface();
+    let (n_v, indices) = terms.batch_parts().expect("bare metal");
+    let scene = FastScene::new(&s.roughness, s.model, n_v, &indices);
+    let chunk = 4096;
+    let mut values = vec![0.0; pairs.len() * wavelengths];
+    let rounds = rate(duration, || {
+        pairs
+            .par_chunks(chunk)
+            .zip(values.par_chunks_mut(chunk * wavelengths))
+            .for_each(|(block, out)| {
+                scene.evaluate(Executor::Sequential, block, out, &AtomicBool::new(false));
+            });
+        std::hint::black_box(&values);
+    });
+    let mut exact = vec![0.0; values.len()];
+    for (p, out) in pairs.iter().zip(exact.chunks_mut(wavelengths)) {
+        terms.accumulate(p, &s.roughness, s.model, 1.0, out);
+    }
+    (
+        rounds * (pairs.len() * wavelengths) as f64,
+        promise_error(&values, &exact),
+    )
+}
+
+/// The bench's render: a 330 ml can (66 mm × 115 mm) of brushed gold under
+/// a varnish, 512 × 512 pixels at one sample each, one directional D50
+/// light, the default grid (the page's scene, seen closer).
+pub const RENDER_REQUEST: &str = r#"{"material": {"metal": "au"}, "roughness": {"m_parallel": 0.15, "m_perpendicular": 0.4, "stroke_azimuth_deg": 30}, "varnish": {"index": 1.5}, "object": {"type": "cylinder", "radius": 33, "height": 115, "axis": [0, 0, 1]}, "camera": {"projection": "perspective", "position": [0, -300, 40], "look_at": [0, 0, 0], "up": [0, 0, 1], "fov_deg": 30, "width": 512, "height": 512}, "lights": [{"type": "directional", "direction": [-1, -2, 1], "irradiance": 1.5, "illuminant": "D50"}]}"#;
+
+/// What [`render_seconds`] measures.
+struct RenderTimes {
+    /// Seconds per render (parse, the picture's XYZ), exact and fast.
+    exact: f64,
+    fast: f64,
+    /// The fast picture's largest relative error against the exact one
+    /// over pixels above 1e-3 of the brightest value.
+    max_rel_error: f64,
+    /// Distinct geometries evaluated.
+    evaluations: usize,
+}
+
+/// Seconds per [`RENDER_REQUEST`] render, exact and `fast` (one fit cache
+/// across rounds, as a server keeps: the fits are made once).
+fn render_seconds(db: &Database, duration: Duration) -> RenderTimes {
+    let limits = Limits::default();
+    let fits = FitCache::new();
+    let cancel = AtomicBool::new(false);
+    let fast_body = RENDER_REQUEST.replace("\"varnish\"", "\"precision\": \"fast\", \"varnish\"");
+    let picture = |body: &str| {
+        let request = crate::api::render::parse_render(
+            body.as_bytes(),
+            db,
+            &limits,
+            crate::api::render::Answer::Xyz,
+            &cancel,
+        )
+        .expect("the bench render is valid");
+        request.job().run(&fits, &cancel).expect("not cancelled")
+    };
+    let (exact, fast) = (picture(RENDER_REQUEST), picture(&fast_body));
+    assert_eq!(fast.plan.precision, crate::engine::Precision::Fast);
+    let brightest = exact.xyz.iter().copied().fold(0.0, f64::max);
+    let max_rel_error = exact
+        .xyz
+        .iter()
+        .zip(&fast.xyz)
+        .filter(|(e, _)| **e >= 1e-3 * brightest)
+        .map(|(e, f)| (f - e).abs() / e)
+        .fold(0.0, f64::max);
+    let per_s = |body: &str| {
+        rate(duration, || {
+            std::hint::black_box(picture(body));
+        })
+    };
+    RenderTimes {
+        exact: 1.0 / per_s(RENDER_REQUEST),
+        fast: 1.0 / per_s(&fast_body),
+        max_rel_error,
+        evaluations: exact.plan.evaluations,
+    }
+}
+
 /// µs to prepare the fast path per wavelength (fitting F), over a spread of
 /// metal indices.
 fn fast_setup_us(duration: Duration) -> f64 {
@@ -243,9 +334,12 @@ fn measure(seconds: f64) -> Value {
     let one = brdf_samples_per_s(&pairs, 1, duration);
     let spectral = brdf_samples_per_s(&pairs[..1 << 13], 81, duration);
     let fast_rates = fast_samples_per_s(&pairs, duration);
+    let (fast_spectral, fast_spectral_error) =
+        fast_spectral_samples_per_s(&pairs[..1 << 13], duration);
     let setup = fast_setup_us(duration / 4);
     let db = Database::embedded();
     let colors = colors_per_s(&db, duration);
+    let render = render_seconds(&db, duration);
     let threads = rayon::current_num_threads();
     json!({
         "threads": threads,
@@ -261,7 +355,19 @@ fn measure(seconds: f64) -> Value {
                 "setup_us_per_wavelength": setup,
             },
             "brdf_exact_81lambda": {"samples_per_s": spectral, "ns_per_81_wavelength_spectrum": 81e9 / spectral},
+            "brdf_fast_81lambda": {
+                "samples_per_s": fast_spectral,
+                "ns_per_81_wavelength_spectrum": 81e9 / fast_spectral,
+                "max_rel_error": fast_spectral_error,
+                "error_bound": fast::REL_ERROR,
+            },
             "color_default": {"colors_per_s": colors},
+            "render_512": {
+                "exact_s": render.exact,
+                "fast_s": render.fast,
+                "fast_max_rel_error": render.max_rel_error,
+                "evaluations": render.evaluations,
+            },
         }
     })
 }
@@ -288,7 +394,9 @@ pub fn table(result: &Value) -> String {
          | brdf_exact_1lambda | {} samples/s |\n\
          | brdf_exact_81lambda | {} samples/s ({:.0} ns per 81-λ spectrum) |\n\
          | brdf_fast_1lambda | {} samples/s from f32 pairs, {} from f64 pairs; max error {} (bound {:e}), {:.2} % recomputed exactly |\n\
-         | color_default | {} colours/s |\n",
+         | brdf_fast_81lambda | {} samples/s ({:.0} ns per 81-λ spectrum); max error {} |\n\
+         | color_default | {} colours/s |\n\
+         | render_512 | exact {:.3} s, fast {:.3} s (max error {} above 1e-3 of the brightest; {} geometries) |\n",
         result["threads"],
         result["figures"].as_str().unwrap_or("for all threads"),
         m(&r["brdf_exact_1lambda"]["samples_per_s"]),
@@ -303,7 +411,16 @@ pub fn table(result: &Value) -> String {
         100.0 * r["brdf_fast_1lambda"]["recomputed_exactly"]
             .as_f64()
             .unwrap_or(f64::NAN),
+        m(&r["brdf_fast_81lambda"]["samples_per_s"]),
+        r["brdf_fast_81lambda"]["ns_per_81_wavelength_spectrum"]
+            .as_f64()
+            .unwrap_or(f64::NAN),
+        m(&r["brdf_fast_81lambda"]["max_rel_error"]),
         m(&r["color_default"]["colors_per_s"]),
+        r["render_512"]["exact_s"].as_f64().unwrap_or(f64::NAN),
+        r["render_512"]["fast_s"].as_f64().unwrap_or(f64::NAN),
+        m(&r["render_512"]["fast_max_rel_error"]),
+        r["render_512"]["evaluations"],
     )
 }
 

@@ -650,6 +650,11 @@ const KEY_WORK: f64 = 8.0;
 const MAX_COUNTED_SAMPLES: f64 = 16.0 * 1024.0 * 1024.0;
 
 impl RenderRequest {
+    /// The render the request describes.
+    pub fn job(&self) -> &RenderJob {
+        &self.job
+    }
+
     /// Renders and encodes the answer.
     pub fn answer(
         &self,

@@ -440,18 +440,23 @@ fn fused_loop<const PHYSICAL: bool, const PRE: bool, const D: usize>(
     "x86_64+avx2+fma",
     "aarch64+neon"
 ))]
-pub(super) fn fresnel_dispatch(fit: &FresnelFit, lobes: &LaneLobes, out: &mut [f32]) -> f32 {
+pub(super) fn fresnel_dispatch(
+    fit: &FresnelFit,
+    lobes: &LaneLobes,
+    start: usize,
+    out: &mut [f32],
+) -> f32 {
     let a = fit.coefficients();
     match fit.degree() {
-        8 => fresnel_loop::<8>(a, lobes, out),
-        12 => fresnel_loop::<12>(a, lobes, out),
-        16 => fresnel_loop::<16>(a, lobes, out),
-        24 => fresnel_loop::<24>(a, lobes, out),
-        _ => fresnel_loop::<32>(a, lobes, out),
+        8 => fresnel_loop::<8>(a, lobes, start, out),
+        12 => fresnel_loop::<12>(a, lobes, start, out),
+        16 => fresnel_loop::<16>(a, lobes, start, out),
+        24 => fresnel_loop::<24>(a, lobes, start, out),
+        _ => fresnel_loop::<32>(a, lobes, start, out),
     }
 }
 
-/// `out[i]` = scale · F_fit(cos χ); returns the largest lower bound
+/// `out[i]` = scale · F_fit(cos χ) of lane `start + i`; returns the largest lower bound
 /// (value · weight) over the certified lanes, as the largest bit pattern —
 /// the bounds are ≥ 0, whose bits order like the numbers, and an integer
 /// maximum vectorises where a float one does not.
@@ -459,10 +464,16 @@ pub(super) fn fresnel_dispatch(fit: &FresnelFit, lobes: &LaneLobes, out: &mut [f
 fn fresnel_loop<const D: usize>(
     a: &[f32; MAX_DEGREE + 1],
     lobes: &LaneLobes,
+    start: usize,
     out: &mut [f32],
 ) -> f32 {
     let n = out.len();
-    let (cos_chi, scale, weight) = (&lobes.cos_chi[..n], &lobes.scale[..n], &lobes.weight[..n]);
+    let lanes = start..start + n;
+    let (cos_chi, scale, weight) = (
+        &lobes.cos_chi[lanes.clone()],
+        &lobes.scale[lanes.clone()],
+        &lobes.weight[lanes],
+    );
     let mut largest_bits = 0u32;
     for i in 0..n {
         let v = scale[i] * clenshaw::<D>(a, cos_chi[i]);
@@ -475,3 +486,213 @@ fn fresnel_loop<const D: usize>(
 
 // The fit module's degrees are the ones dispatched above.
 const _: () = assert!(fresnel_fit::DEGREES.len() == 5 && fresnel_fit::MAX_DEGREE == 32);
+
+/// Wavelengths per chunk of a row: four 8-lane vectors, whose Clenshaw
+/// recurrences run side by side so that the chain of one fused
+/// multiply-add a step waits less on its latency, with b₁ and b₂ in 8 of
+/// the 16 AVX2 registers (six vectors spill them); the rest of a row in
+/// chunks of [`ROW_TAIL`].
+const ROW_CHUNK: usize = 32;
+/// The last wavelengths of a row, and the multiple its stride is padded to.
+const ROW_TAIL: usize = 8;
+
+/// Every wavelength's series of F side by side, for evaluating a
+/// geometry's whole spectrum at once: `a[k · stride + j]` is a_k of
+/// wavelength j, zero past that wavelength's own degree and past the last
+/// wavelength (up to `stride`, a multiple of [`ROW_TAIL`]). Clenshaw's
+/// recurrence through leading zero coefficients stays exactly zero, so each
+/// wavelength's value is the one its own series gives ([`fresnel_loop`]),
+/// to the bit, and carries the same bound.
+#[derive(Debug, Clone)]
+pub(super) struct SpectralSeries {
+    a: Vec<f32>,
+    stride: usize,
+    degree: usize,
+    wavelengths: usize,
+}
+
+impl SpectralSeries {
+    /// The series of `fits`, one per wavelength.
+    pub(super) fn new(fits: &[&FresnelFit]) -> Self {
+        let wavelengths = fits.len();
+        let stride = wavelengths.div_ceil(ROW_TAIL) * ROW_TAIL;
+        let degree = fits.iter().map(|f| f.degree()).max().unwrap_or(0);
+        let degree = *fresnel_fit::DEGREES
+            .iter()
+            .find(|&&d| d >= degree)
+            .unwrap_or(&fresnel_fit::MAX_DEGREE);
+        let mut a = vec![0.0; (degree + 1) * stride];
+        for (j, fit) in fits.iter().enumerate() {
+            for (k, &c) in fit.coefficients()[..=degree].iter().enumerate() {
+                a[k * stride + j] = c;
+            }
+        }
+        SpectralSeries {
+            a,
+            stride,
+            degree,
+            wavelengths,
+        }
+    }
+}
+
+/// `out[i · nl + j]` = scale · F_j(cos χ) of lane `start + i`, every
+/// wavelength j of `series` at once (a row per geometry, stored
+/// contiguously); returns the largest lower bound over the certified lanes,
+/// as [`fresnel_dispatch`] does.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512dq+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "aarch64+neon"
+))]
+pub(super) fn rows_dispatch(
+    series: &SpectralSeries,
+    lobes: &LaneLobes,
+    start: usize,
+    out: &mut [f64],
+) -> f32 {
+    match series.degree {
+        8 => rows_loop::<8>(series, lobes, start, out),
+        12 => rows_loop::<12>(series, lobes, start, out),
+        16 => rows_loop::<16>(series, lobes, start, out),
+        24 => rows_loop::<24>(series, lobes, start, out),
+        _ => rows_loop::<32>(series, lobes, start, out),
+    }
+}
+
+// The unrolled recurrence of `chunk` takes two degrees a step.
+const _: () = assert!(fresnel_fit::DEGREES[0] % 2 == 0 && fresnel_fit::DEGREES[1] % 2 == 0);
+const _: () = assert!(fresnel_fit::DEGREES[2] % 2 == 0 && fresnel_fit::DEGREES[3] % 2 == 0);
+const _: () = assert!(fresnel_fit::DEGREES[4] % 2 == 0);
+
+#[inline(always)]
+fn rows_loop<const D: usize>(
+    series: &SpectralSeries,
+    lobes: &LaneLobes,
+    start: usize,
+    out: &mut [f64],
+) -> f32 {
+    let (nl, stride) = (series.wavelengths, series.stride);
+    let a = &series.a[..(D + 1) * stride];
+    let mut largest_bits = 0u32;
+    for (i, row) in out.chunks_exact_mut(nl).enumerate() {
+        let lane = start + i;
+        let (scale, weight) = (lobes.scale[lane], lobes.weight[lane]);
+        let cos_chi = lobes.cos_chi[lane];
+        let mut row_max = 0u32;
+        let mut j0 = 0;
+        while j0 < nl {
+            let bits = if stride - j0 >= ROW_CHUNK {
+                chunk::<D, ROW_CHUNK>(a, stride, j0, cos_chi, scale, row)
+            } else {
+                chunk::<D, ROW_TAIL>(a, stride, j0, cos_chi, scale, row)
+            };
+            row_max = row_max.max(bits);
+            j0 += if stride - j0 >= ROW_CHUNK {
+                ROW_CHUNK
+            } else {
+                ROW_TAIL
+            };
+        }
+        let lower = Real::select(weight > 0.0, f32::from_bits(row_max) * weight, 0.0);
+        largest_bits = largest_bits.max(lower.to_bits());
+    }
+    f32::from_bits(largest_bits)
+}
+
+/// Wavelengths `j0 .. j0 + W` of one geometry's row: the operations of
+/// [`clenshaw`]`::<D>` across them, two degrees a step so that b₁ and b₂
+/// trade places without moves; returns the largest value's bits.
+#[inline(always)]
+fn chunk<const D: usize, const W: usize>(
+    a: &[f32],
+    stride: usize,
+    j0: usize,
+    cos_chi: f32,
+    scale: f32,
+    row: &mut [f64],
+) -> u32 {
+    let t = 2.0 * cos_chi - 1.0;
+    let two_t = 2.0 * t;
+    let coefficient = |k: usize| -> &[f32; W] { a[k * stride + j0..][..W].try_into().unwrap() };
+    let (mut b1, mut b2) = ([0.0f32; W], [0.0f32; W]);
+    let mut k = D;
+    while k >= 2 {
+        // b_k into b₂'s place, then b_{k−1} into b₁'s.
+        let (ak, ak1) = (coefficient(k), coefficient(k - 1));
+        for l in 0..W {
+            b2[l] = two_t.mul_add(b1[l], ak[l] - b2[l]);
+        }
+        for l in 0..W {
+            b1[l] = two_t.mul_add(b2[l], ak1[l] - b1[l]);
+        }
+        k -= 2;
+    }
+    let a0 = coefficient(0);
+    let mut v = [0.0f32; W];
+    for l in 0..W {
+        v[l] = scale * t.mul_add(b1[l], a0[l] - b2[l]);
+    }
+    // Past the last wavelength the coefficients are zero, and so are the
+    // values: the largest over all W is the row's.
+    let largest = v.iter().fold(0u32, |m, x| m.max(x.to_bits()));
+    match row.get_mut(j0..j0 + W) {
+        Some(out) => {
+            let out: &mut [f64; W] = out.try_into().unwrap();
+            for l in 0..W {
+                out[l] = v[l] as f64;
+            }
+        }
+        None => {
+            for (o, &x) in row[j0..].iter_mut().zip(&v) {
+                *o = x as f64;
+            }
+        }
+    }
+    largest
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::fresnel::FresnelIndex;
+
+    /// The spectrum of a row is each wavelength's own series to the bit,
+    /// whatever its degree (shorter series padded with zeros) and however
+    /// many wavelengths a row has (full chunks, tails, a stride past the
+    /// last); the lower bound is the largest certified value times its
+    /// weight, and uncertified lanes (weight 0) count for nothing.
+    #[test]
+    fn a_row_is_every_wavelengths_own_series_to_the_bit() {
+        for nl in [2, 7, 8, 33, 81, 101] {
+            let fits: Vec<FresnelFit> = (0..nl)
+                .map(|j| {
+                    let index = FresnelIndex::new(0.2 + 0.02 * j as f64, 2.0 + 0.05 * j as f64);
+                    let degree = fresnel_fit::DEGREES[j % fresnel_fit::DEGREES.len()];
+                    FresnelFit::with_degree(index, degree).expect("a lossy index")
+                })
+                .collect();
+            let series = SpectralSeries::new(&fits.iter().collect::<Vec<_>>());
+            let n = 5;
+            let lobes = LaneLobes {
+                scale: vec![0.5, 3.0, 0.0, 1e-3, 7.0, 2.0],
+                cos_chi: vec![0.9, 0.01, 0.5, 1.0, 0.3, 0.7],
+                weight: vec![0.0, 0.999, 0.999, 0.5, 0.0, 0.9],
+            };
+            let mut out = vec![f64::NAN; n * nl];
+            let lower = rows_dispatch(&series, &lobes, 1, &mut out);
+            let mut want_lower = 0.0f32;
+            for i in 0..n {
+                let lane = i + 1;
+                for (j, fit) in fits.iter().enumerate() {
+                    let want = lobes.scale[lane] * fit.eval(lobes.cos_chi[lane]);
+                    assert_eq!(out[i * nl + j], want as f64, "{nl} λ, lane {lane}, λ {j}");
+                    if lobes.weight[lane] > 0.0 {
+                        want_lower = want_lower.max(want * lobes.weight[lane]);
+                    }
+                }
+            }
+            assert_eq!(lower, want_lower, "{nl} λ");
+        }
+    }
+}

@@ -44,7 +44,10 @@ mod lanes;
 
 pub use lanes::{FastPairs, FastPairsSlice};
 
-use lanes::{append, fresnel_dispatch, fused_dispatch, lobes_dispatch, LaneLobes, Lanes};
+use lanes::{
+    append, fresnel_dispatch, fused_dispatch, lobes_dispatch, rows_dispatch, LaneLobes, Lanes,
+    SpectralSeries,
+};
 
 use super::batch;
 use super::brdf::Model;
@@ -95,10 +98,16 @@ pub struct FastScene {
     /// Layers and print over the metal, applied in f64 to each block's
     /// values ([`Self::evaluate_block`]).
     overlay: Option<Overlay>,
+    /// Every wavelength's series side by side, for a spectrum per geometry
+    /// at once: with one lobe, more than one wavelength and a fit at each.
+    series: Option<SpectralSeries>,
 }
 
 /// Geometries per block: the block's arrays (≈ 60 bytes a lane) stay in L1.
 pub const BLOCK: usize = 512;
+/// Geometries per tile of F's columns at many wavelengths: 64 × 4 bytes a
+/// wavelength, 20 kB at 81, stay in L1 while they are written out as rows.
+const SUB: usize = 64;
 
 /// Reusable buffers of [`FastScene::evaluate_block`], one per thread, so
 /// that a block allocates nothing.
@@ -251,7 +260,12 @@ impl FastScene {
             .flatten()
             .map(|f| f.rel_error_bound)
             .fold(0.0, f64::max);
+        let all_fitted: Option<Vec<&FresnelFit>> = fits.iter().map(Option::as_ref).collect();
+        let series = all_fitted
+            .filter(|f| constant && f.len() > 1)
+            .map(|f| SpectralSeries::new(&f));
         FastScene {
+            series,
             lanes: setups.iter().map(Lanes::new).collect(),
             setups,
             fits,
@@ -343,32 +357,43 @@ impl FastScene {
         }
         lobes.resize(n);
         lobes_dispatch(params, self.fit_bound, lanes, lobes, upper);
-        column.resize(n, 0.0);
+        if let Some(series) = &self.series {
+            // Every wavelength fitted: each geometry's spectrum at once,
+            // written as its row.
+            return rows_dispatch(series, lobes, 0, out) as f64;
+        }
         let mut largest_lower = 0.0f64;
-        let mut exact_lobes = None;
-        for (j, fit) in self.fits.iter().enumerate() {
-            match fit {
-                Some(fit) => {
-                    let lower = fresnel_dispatch(fit, lobes, column);
+        // The fitted wavelengths, SUB geometries at a time: each one's
+        // column of F into an L1-sized tile, then the tile written out as
+        // the geometries' rows (contiguous f64 stores, where writing each
+        // column straight into the rows would store to a new cache line
+        // every value).
+        let fitted: Vec<(usize, &FresnelFit)> = (self.fits.iter().enumerate())
+            .filter_map(|(j, f)| f.as_ref().map(|f| (j, f)))
+            .collect();
+        if !fitted.is_empty() {
+            column.resize(SUB * fitted.len(), 0.0);
+            for start in (0..n).step_by(SUB) {
+                let m = SUB.min(n - start);
+                for (c, (_, fit)) in fitted.iter().enumerate() {
+                    let tile = &mut column[c * SUB..c * SUB + m];
+                    let lower = fresnel_dispatch(fit, lobes, start, tile);
                     largest_lower = largest_lower.max(lower as f64);
-                    if nl == 1 {
-                        out.iter_mut()
-                            .zip(column.iter())
-                            .for_each(|(o, &v)| *o = v as f64);
-                    } else {
-                        for (i, &v) in column.iter().enumerate() {
-                            out[i * nl + j] = v as f64;
-                        }
+                }
+                for i in 0..m {
+                    let row = &mut out[(start + i) * nl..][..nl];
+                    for (c, &(j, _)) in fitted.iter().enumerate() {
+                        row[j] = column[c * SUB + i] as f64;
                     }
                 }
-                None => {
-                    // This wavelength exactly, through the f64 batch path.
-                    let lobes = exact_lobes.get_or_insert_with(|| {
-                        batch::lobes(pairs, &self.roughness, self.model, self.n_v[j])
-                    });
-                    largest_lower =
-                        largest_lower.max(exact_column(lobes, self.indices[j], exact, out, j, nl));
-                }
+            }
+        }
+        // The wavelengths without a fit exactly, through the f64 batch path.
+        if fitted.len() < nl {
+            let lobes = batch::lobes(pairs, &self.roughness, self.model, self.n_v[0]);
+            for j in (0..nl).filter(|&j| self.fits[j].is_none()) {
+                largest_lower =
+                    largest_lower.max(exact_column(&lobes, self.indices[j], exact, out, j, nl));
             }
         }
         largest_lower
