@@ -14,6 +14,7 @@
 //! fast promise measures it: relative, or relative to the largest value for
 //! values below 1e-6 of it. A forced low degree fails its bound, so the
 //! certification sends its lanes to the exact path: slower, never wrong.
+//! The same again at 81 wavelengths per geometry, timed per spectrum.
 //!
 //! Run: `cargo run --release --example tradeoff` — prints a Markdown table and
 //! writes `docs/tradeoff.svg` (time against error, Pareto front marked).
@@ -157,6 +158,7 @@ fn main() {
     });
 
     settings.extend(precision_settings());
+    settings.extend(spectral_precision_settings());
 
     println!("| knob | setting | time per geometry | max rel. error vs converged | on the Pareto front |");
     println!("|---|---|---|---|---|");
@@ -249,6 +251,68 @@ fn precision_settings() -> Vec<Setting> {
     out
 }
 
+/// The same at 81 wavelengths per geometry (380–780 nm every 5 nm, the index
+/// drifting from 0.2 + 3i to 0.28 + 3.4i across them), 8192 of the
+/// directions: the time of a whole spectrum. Exact is the per-geometry path
+/// (vectorised over wavelengths); fast computes the lobe once per geometry in
+/// f32 and every wavelength's series side by side.
+fn spectral_precision_settings() -> Vec<Setting> {
+    let pairs: Vec<Pair> = random_pairs(1 << 13, 0x9E37_79B9_7F4A_7C15);
+    let roughness = Roughness::anisotropic(0.2, 0.3, 0.0).unwrap();
+    let nl = 81;
+    let index = IndexSamples::new(
+        (0..nl).map(|j| 380.0 + 5.0 * j as f64).collect(),
+        (0..nl).map(|j| 0.2 + 0.001 * j as f64).collect(),
+        (0..nl).map(|j| 3.0 + 0.005 * j as f64).collect(),
+    )
+    .unwrap();
+    let terms = SpectralTerms::new(&index, None);
+    let (n_v, indices) = terms.batch_parts().expect("bare metal");
+    let per_geometry = 1.0 / pairs.len() as f64;
+    let mut exact = vec![0.0; pairs.len() * nl];
+    let t_exact = seconds(|| {
+        exact.iter_mut().for_each(|v| *v = 0.0);
+        for (p, row) in pairs.iter().zip(exact.chunks_mut(nl)) {
+            terms.accumulate(p, &roughness, Model::Physical, 1.0, row);
+        }
+    });
+    let family = "precision (81 λ, per spectrum)";
+    let mut out = vec![Setting {
+        family,
+        label: "exact (f64)".into(),
+        seconds_per_geometry: t_exact * per_geometry,
+        max_rel_error: 0.0,
+    }];
+    let scenes = std::iter::once((
+        "fast, automatic degree".to_string(),
+        FastScene::new(&roughness, Model::Physical, n_v, &indices),
+    ))
+    .chain(glint::model::fresnel_fit::DEGREES.iter().map(|&d| {
+        (
+            format!("fast, degree {d}"),
+            FastScene::with_fresnel_degree(&roughness, Model::Physical, n_v, &indices, d),
+        )
+    }));
+    for (label, scene) in scenes {
+        let mut fast = vec![0.0; pairs.len() * nl];
+        let t = seconds(|| {
+            scene.evaluate(
+                Executor::Sequential,
+                &pairs,
+                &mut fast,
+                &std::sync::atomic::AtomicBool::new(false),
+            );
+        });
+        out.push(Setting {
+            family,
+            label: format!("{label} (series degree {})", scene.max_degree()),
+            seconds_per_geometry: t * per_geometry,
+            max_rel_error: promise_error(&fast, &exact),
+        });
+    }
+    out
+}
+
 /// Per family, the settings no other setting of the family beats in both
 /// time and error.
 fn pareto(settings: &[Setting]) -> Vec<bool> {
@@ -287,7 +351,7 @@ fn plot(settings: &[Setting], front: &[bool]) -> String {
         .max(t0 + 1.0);
     let x = |v: f64| left + (v - e0) / (e1 - e0) * (w - left - right);
     let y = |v: f64| h - bottom - (v - t0) / (t1 - t0) * (h - top - bottom);
-    let colours = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e"];
+    let colours = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"];
     let families: Vec<&str> = settings.iter().fold(Vec::new(), |mut acc, s| {
         if !acc.contains(&s.family) {
             acc.push(s.family);

@@ -447,6 +447,12 @@ mod tests {
             FresnelIndex::new(1e-20, 2.0 * NEGLIGIBLE_N_KAPPA / 1e-20),
         );
         assert!((f - 1.0).abs() < 1e-15, "{f}");
+        // The threshold itself is kept (only products below it are 0): the
+        // index a cache keys on is the one given.
+        let at = FresnelIndex::new(1.0, NEGLIGIBLE_N_KAPPA);
+        assert_eq!(at.key().1, NEGLIGIBLE_N_KAPPA.to_bits());
+        let below = FresnelIndex::new(1.0, NEGLIGIBLE_N_KAPPA / 2.0);
+        assert_eq!(below.key().1, 0f64.to_bits());
     }
 
     #[test]

@@ -450,6 +450,13 @@ mod tests {
         let setup = LobeSetup::new(&r, Model::Physical, None);
         // L = (−1, 0, 0), E = (1, 0, 0): L + E = 0.
         assert!(setup.exact(&Pair::in_plane_deg(90.0, 90.0, 0.0)).is_none());
+        // h_z = 0 with a small Beckmann exponent (h_z² is then taken as 1,
+        // so the exponent alone would let the lobe through): both grazing,
+        // E across L, h = (−1, 1, 0). Zero whatever the model.
+        for model in [Model::Physical, Model::Paper] {
+            let setup = LobeSetup::new(&r, model, None);
+            assert!(setup.exact(&Pair::in_plane_deg(90.0, 90.0, 90.0)).is_none(), "{model:?}");
+        }
         let input = LobeInput {
             h_par: 0.1,
             h_perp: 0.0,

@@ -356,10 +356,24 @@ fn an_overlaid_accumulate_adds_the_attenuated_lobe_and_says_so() {
     }])
     .unwrap();
     let printed = crate::model::overlay::Overlay::new(&[1.0, 1.0], None, Some(&white));
-    let terms = bare.with_overlay(printed);
+    let terms = bare.clone().with_overlay(printed);
     let mut diffuse = [0.0; 2];
     assert!(terms.accumulate(&far, &r, Model::Physical, 1.0, &mut diffuse));
     assert!(diffuse.iter().all(|v| *v > 0.0), "{diffuse:?}");
+    // A black opaque ink (albedo 0) over all of it, where the lobe is zero:
+    // its diffuse term is 0 (Saunderson's sum of a zero albedo), so nothing
+    // is added, and the answer says so.
+    let black = Print::new(vec![Ink {
+        name: "black".into(),
+        coverage: 1.0,
+        layer: InkLayer::Opaque(vec![0.0, 0.0]),
+    }])
+    .unwrap();
+    let blacked = crate::model::overlay::Overlay::new(&[1.0, 1.0], None, Some(&black));
+    let terms = bare.with_overlay(blacked);
+    let mut dark = [7.0; 2];
+    assert!(!terms.accumulate(&far, &r, Model::Physical, 1.0, &mut dark));
+    assert_eq!(dark, [7.0; 2]);
 }
 
 /// The overlay a scene's terms carry, and the varnish index per
