@@ -351,7 +351,9 @@ fn plot(settings: &[Setting], front: &[bool]) -> String {
         .max(t0 + 1.0);
     let x = |v: f64| left + (v - e0) / (e1 - e0) * (w - left - right);
     let y = |v: f64| h - bottom - (v - t0) / (t1 - t0) * (h - top - bottom);
-    let colours = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"];
+    let colours = [
+        "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b",
+    ];
     let families: Vec<&str> = settings.iter().fold(Vec::new(), |mut acc, s| {
         if !acc.contains(&s.family) {
             acc.push(s.family);

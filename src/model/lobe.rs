@@ -455,7 +455,10 @@ mod tests {
         // E across L, h = (−1, 1, 0). Zero whatever the model.
         for model in [Model::Physical, Model::Paper] {
             let setup = LobeSetup::new(&r, model, None);
-            assert!(setup.exact(&Pair::in_plane_deg(90.0, 90.0, 90.0)).is_none(), "{model:?}");
+            assert!(
+                setup.exact(&Pair::in_plane_deg(90.0, 90.0, 90.0)).is_none(),
+                "{model:?}"
+            );
         }
         let input = LobeInput {
             h_par: 0.1,

@@ -746,6 +746,34 @@ fn a_shifted_ray_is_the_central_lobe_moved_and_folded() {
     );
     // θ' = 85 + 30 − 20 = 95: below the horizon, nothing.
     assert_eq!(ray(85.0, 10.0, 20.0, 3.0), 0.0);
+    // θ' = 85 + 30 − 25 = 90 exactly: a grazing view reflects nothing,
+    // whether the cut takes it or the lobe does (G = 0 there).
+    assert_eq!(direct(90.0, 7.0), 0.0);
+    assert_eq!(ray(85.0, 10.0, 25.0, 3.0), 0.0);
+    // On bare metal nothing else zeroes a view below the horizon (under the
+    // varnish its transmittance does): the cut itself must take θ' = 95.
+    let bare = SpectralTerms::new(
+        &IndexSamples::new(vec![650.0], vec![2.29], vec![3.37]).unwrap(),
+        None,
+    );
+    let mut out = [0.0];
+    let below = Pair::in_plane_deg(30.0, 95.0, 7.0);
+    assert!(
+        bare.accumulate(&below, &surface.roughness, surface.model, 1.0, &mut out) && out[0] > 0.0,
+        "the bare lobe alone would let θ = 95° through"
+    );
+    let mut out = [0.0];
+    extended_ray(
+        ExtendedMethod::Shift,
+        &g(30.0, 85.0, 10.0),
+        &surface,
+        &bare,
+        20.0,
+        3.0,
+        0.5,
+        &mut out,
+    );
+    assert_eq!(out[0], 0.0);
 }
 
 /// The skip rule's two tests, each at its edge: the spread against a
