@@ -13,6 +13,10 @@
 #                                              one name a line as `cargo mutants --list`
 #                                              prints it, into mutants.out/rerun-K
 #                                              ($RERUN_NAME-K with RERUN_NAME set)
+#   scripts/mutants.sh sample EVERY FILE...    a systematic sample: of each FILE's mutants in
+#                                              `cargo mutants --list` order, those whose 0-based
+#                                              position is 3 mod EVERY, one name a line (a LIST
+#                                              for rerun)
 #   scripts/mutants.sh merge [DIRS]            caught / missed / timeout / unviable per file
 #                                              of mutants.out/DIRS (default shard-*)
 #   scripts/mutants.sh missed [DIRS]           every missed mutant of those runs
@@ -69,6 +73,17 @@ case "${1:-}" in
       --output "$OUT/${RERUN_NAME:-rerun}-$k" --timeout 120 --build-timeout 600 -- --lib \
       || true
     ;;
+  sample)
+    [ $# -ge 3 ] || { echo "usage: $0 sample EVERY FILE..." >&2; exit 2; }
+    install
+    every=$2
+    shift 2
+    args=()
+    for f in "$@"; do args+=(--file "$f"); done
+    # Per file, so that every file is sampled however few mutants it has.
+    cargo mutants --list "${args[@]}" \
+      | awk -F: -v every="$every" '{ if ((n[$1]++) % every == 3 % every) print }'
+    ;;
   merge)
     dirs=${2:-shard-*}
     printf '%-32s %7s %7s %7s %8s %7s\n' file caught missed timeout unviable total
@@ -87,7 +102,7 @@ case "${1:-}" in
     cat "$OUT"/$dirs/mutants.out/missed.txt 2>/dev/null | sort -t: -k1,1 -k2,2n
     ;;
   *)
-    sed -n '2,22p' "$0"
+    sed -n '2,26p' "$0"
     exit 2
     ;;
 esac
