@@ -561,9 +561,13 @@ pub(super) fn rows_dispatch(
 }
 
 // The unrolled recurrence of `chunk` takes two degrees a step.
-const _: () = assert!(fresnel_fit::DEGREES[0] % 2 == 0 && fresnel_fit::DEGREES[1] % 2 == 0);
-const _: () = assert!(fresnel_fit::DEGREES[2] % 2 == 0 && fresnel_fit::DEGREES[3] % 2 == 0);
-const _: () = assert!(fresnel_fit::DEGREES[4] % 2 == 0);
+const _: () = {
+    let mut i = 0;
+    while i < fresnel_fit::DEGREES.len() {
+        assert!(fresnel_fit::DEGREES[i].is_multiple_of(2));
+        i += 1;
+    }
+};
 
 #[inline(always)]
 fn rows_loop<const D: usize>(
