@@ -316,4 +316,20 @@ mod tests {
         let want = 0.25 + 0.5 * t + 0.125 * (2.0 * t * t - 1.0);
         assert!((clenshaw::<8>(&a, 0.8) as f64 - want).abs() < 1e-7);
     }
+
+    /// The recurrence's rounding bound worked by hand for 0.25 + 0.5 T1 at
+    /// t = 0.5, u = 2⁻²⁴: the step k = 1 has a₁ − b₃ = 0.5 and b₁ = 0.5,
+    /// 1 · u(0.5 + 0.5) = u; the final step a₀ − b₂ = 0.25 and the value
+    /// 0.25 + t b₁ = 0.5, u(0.25 + 0.5) = 0.75u. A constant series has only the
+    /// final step, u(|a₀| + |a₀|).
+    #[test]
+    fn the_recurrence_rounding_bound_counts_each_step() {
+        let u = F32_UNIT;
+        assert_eq!(clenshaw_rounding_bound(&[0.25, 0.5], 0.5), 1.75 * u);
+        assert_eq!(clenshaw_rounding_bound(&[-0.5], 0.3), u);
+        // k weighs each step: 0.5 T2 alone at t = 0 has b₂ = 0.5, b₁ = 0:
+        // 2u(0.5 + 0.5) at k = 2, nothing at k = 1 (a₁ − b₃ = 0, b₁ = 0 − 0),
+        // and the final step a₀ − b₂ = −0.5, value −0.5: u(0.5 + 0.5).
+        assert_eq!(clenshaw_rounding_bound(&[0.0, 0.0, 0.5], 0.0), 3.0 * u);
+    }
 }
