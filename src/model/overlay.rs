@@ -401,6 +401,23 @@ mod tests {
         .unwrap();
         let printed = Overlay::new(&[1.5], None, Some(&full)).unwrap();
         assert_eq!(terms(&printed, &pair), terms(&pure, &pair));
+        // The coverages in printing order (what an artwork's maps replace),
+        // and changed: the full yellow at none and the white at full.
+        assert_eq!(printed.coverages(), [1.0, 0.0]);
+        let swapped = printed.with_coverages(&[0.0, 1.0]);
+        assert_eq!(swapped.coverages(), [0.0, 1.0]);
+        let as_printed = Print::new(vec![
+            ink("y", 0.0, InkLayer::Transparent(vec![0.4])),
+            ink("none", 1.0, InkLayer::Opaque(vec![0.9])),
+        ])
+        .unwrap();
+        let direct = Overlay::new(&[1.5], None, Some(&as_printed)).unwrap();
+        assert_eq!(terms(&swapped, &pair), terms(&direct, &pair));
+        assert_eq!(
+            terms(&swapped, &pair)[0].0,
+            0.0,
+            "the white hides the metal"
+        );
         // Nothing printed at all (c = 0): the bare metal.
         let none = Print::new(vec![ink("y", 0.0, InkLayer::Transparent(vec![0.4]))]).unwrap();
         let o = Overlay::new(&[1.5], None, Some(&none)).unwrap();
