@@ -27,6 +27,10 @@ pub struct Camera {
     right: V3,
     up: V3,
     projection: Projection,
+    /// Half the view's height: tan(fov/2) at unit distance for a
+    /// perspective, ortho_height/2 for an orthographic camera (once, not
+    /// per ray).
+    half_height: f64,
     /// Pixels across and down.
     pub width: usize,
     /// Pixels down.
@@ -75,12 +79,17 @@ impl Camera {
             }
             _ => {}
         }
+        let half_height = match projection {
+            Projection::Perspective { fov_deg } => (fov_deg.to_radians() / 2.0).tan(),
+            Projection::Orthographic { ortho_height } => ortho_height / 2.0,
+        };
         Ok(Camera {
             position,
             forward,
             right,
             up,
             projection,
+            half_height,
             width,
             height,
             samples_per_pixel,
@@ -118,8 +127,8 @@ impl Camera {
         let ndc_x = 2.0 * (x as f64 + offset[0]) / self.width as f64 - 1.0;
         let ndc_y = 1.0 - 2.0 * (y as f64 + offset[1]) / self.height as f64;
         match self.projection {
-            Projection::Perspective { fov_deg } => {
-                let t = (fov_deg.to_radians() / 2.0).tan();
+            Projection::Perspective { .. } => {
+                let t = self.half_height;
                 let d = add(
                     self.forward,
                     add(
@@ -129,8 +138,8 @@ impl Camera {
                 );
                 (self.position, normalize(d).unwrap_or(self.forward))
             }
-            Projection::Orthographic { ortho_height } => {
-                let half = ortho_height / 2.0;
+            Projection::Orthographic { .. } => {
+                let half = self.half_height;
                 let origin = add(
                     self.position,
                     add(
