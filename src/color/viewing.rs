@@ -289,6 +289,36 @@ mod tests {
         Viewing::new(d50, Observer::Cie1931, Method::Integrate, listed, cache).unwrap()
     }
 
+    /// The default grids as the sweep chose them: 4 nm, 2 nm for F11 and
+    /// custom SPDs, and E308's 10 nm whatever the illuminant (E308 has no
+    /// 2 nm tables, so F11 under E308 must not get the 2 nm grid).
+    #[test]
+    fn the_default_grid_follows_the_illuminant_and_the_method() {
+        let f11 = Illuminant::Standard(StandardIlluminant::F11);
+        let custom = Illuminant::Custom {
+            wavelengths_nm: vec![380.0, 780.0],
+            values: vec![1.0, 1.0],
+        };
+        for (illuminant, integrate) in [
+            (Illuminant::Standard(StandardIlluminant::D50), 4.0),
+            (Illuminant::Standard(StandardIlluminant::A), 4.0),
+            (f11, 2.0),
+            (custom, 2.0),
+        ] {
+            let name = illuminant.name();
+            assert_eq!(
+                default_color_grid(&illuminant, Method::Integrate),
+                (380.0, 780.0, integrate),
+                "{name}"
+            );
+            assert_eq!(
+                default_color_grid(&illuminant, Method::AstmE308),
+                (380.0, 780.0, 10.0),
+                "{name}"
+            );
+        }
+    }
+
     /// The cached terms are the metal's own, each varnish gets its own, and
     /// a second viewing equal by value finds what the first one cached.
     #[test]

@@ -225,6 +225,20 @@ mod tests {
         }
     }
 
+    /// An opaque ink counts only where it covers something.
+    #[test]
+    fn a_print_has_an_opaque_ink_only_at_a_coverage_above_zero() {
+        let opaque = |coverage| Ink {
+            name: "white".into(),
+            coverage,
+            layer: InkLayer::Opaque(vec![0.85]),
+        };
+        let y = || transparent("y", 1.0, 0.5);
+        assert!(Print::new(vec![y(), opaque(0.2)]).unwrap().has_opaque());
+        assert!(!Print::new(vec![y(), opaque(0.0)]).unwrap().has_opaque());
+        assert!(!Print::new(vec![y()]).unwrap().has_opaque());
+    }
+
     #[test]
     fn only_overprints_of_nonzero_area_are_listed() {
         // c = 1 and c = 0: one overprint, the one with the first ink only.
