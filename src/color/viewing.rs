@@ -319,6 +319,51 @@ mod tests {
         }
     }
 
+    /// β = π·BRDF (MODEL.md §"Units") at every wavelength, and XYZ is the
+    /// viewing's weights applied to β: gold at 45°/40°, every wavelength.
+    #[test]
+    fn a_colour_is_the_weights_applied_to_pi_times_the_brdf() {
+        use crate::engine::Precision;
+        use crate::model::{Light, Model, QuadratureLimits, Roughness, Surface};
+        let db = Database::embedded();
+        let table = db.get("au").unwrap();
+        let cache = ViewingCache::new();
+        let viewing = d50(&cache, None);
+        let needed = viewing
+            .evaluation(&cache, 1e-4, true, None, |_| Err::<SpectralTerms, ()>(()))
+            .unwrap()
+            .needed;
+        let job = BrdfJob {
+            surface: Surface {
+                roughness: Roughness::isotropic(0.2).unwrap(),
+                varnish: None,
+                model: Model::Physical,
+            },
+            light: Light::Collimated,
+            tolerance: 1e-4,
+            limits: QuadratureLimits::default(),
+            terms: Arc::new(SpectralTerms::new(
+                &table.sample(&needed.evaluated).unwrap(),
+                None,
+            )),
+            geometries: vec![Geometry::new(45.0, 40.0, 0.0).unwrap()],
+            precision: Precision::Exact,
+        };
+        let (fits, cancel) = (FitCache::new(), AtomicBool::new(false));
+        let brdf = job.run(&fits, &cancel).unwrap().values;
+        let (results, _) = colors(&job, &fits, &needed, true, &cancel).unwrap();
+        let beta = results[0].radiance_factor.as_ref().unwrap();
+        assert_eq!(beta.len(), brdf.len());
+        assert!(brdf.iter().all(|&f| f > 0.0));
+        for (&b, &f) in beta.iter().zip(&brdf) {
+            assert_eq!(b, PI * f);
+        }
+        let want = needed.weights.xyz(beta);
+        for (got, want) in results[0].xyz.iter().zip(want) {
+            assert!((got - want).abs() <= 1e-13 * want, "{got} vs {want}");
+        }
+    }
+
     /// The cached terms are the metal's own, each varnish gets its own, and
     /// a second viewing equal by value finds what the first one cached.
     #[test]

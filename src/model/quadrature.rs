@@ -344,6 +344,34 @@ mod tests {
         assert_eq!(rep.evaluations, 15 * 15);
     }
 
+    /// The absolute floor stops the refinement once the error estimate is
+    /// below it, whatever the value: a narrow peak off centre, whose first
+    /// panel errs by e₁, stops there with a floor just above e₁ and is
+    /// refined with one just below.
+    #[test]
+    fn an_absolute_floor_stops_at_its_error_not_relative_to_the_value() {
+        let peak = |x: f64| vec![(-((x - 0.3) / 0.01).powi(2)).exp()];
+        let once = |abs_floor: f64, max_panels: usize| {
+            let stop = Stop {
+                rel_tol: 1e-4,
+                abs_floor,
+                max_panels,
+                cancel: None,
+            };
+            let mut out = [0.0];
+            let rep = integrate_until(plain(peak), 0.0, 1.0, 1, &stop, &mut out);
+            (rep, out[0])
+        };
+        let (first, value) = once(0.0, 1);
+        let e1 = first.estimated_rel_error * value.abs();
+        assert!(e1 > 1e-4 * value.abs(), "the first panel alone must not do");
+        let (stopped, _) = once(1.01 * e1, 1000);
+        assert!(stopped.converged);
+        assert_eq!(stopped.evaluations, POINTS_PER_PANEL);
+        let (refined, _) = once(0.99 * e1, 1000);
+        assert!(refined.converged && refined.evaluations > POINTS_PER_PANEL);
+    }
+
     #[test]
     fn reports_non_convergence_when_the_budget_runs_out() {
         let mut out = [0.0];

@@ -680,11 +680,13 @@ mod tests {
     #[test]
     fn fast_is_within_its_promise_of_exact() {
         let ps = pairs(4000, 0x2545_F491_4F6C_DD1D);
-        let spectra: [&[(f64, f64)]; 3] = [
+        let spectra: [&[(f64, f64)]; 4] = [
             &[(0.2, 3.0)],
             &[(0.49, 4.86), (1.5, 1.9), (0.05, 2.0)],
-            // A near-lossless wavelength, evaluated exactly, beside a metal.
+            // A near-lossless wavelength, evaluated exactly, beside a metal:
+            // first, and between two (its column is then not the row's start).
             &[(1.0, 0.0), (2.29, 3.37)],
+            &[(2.29, 3.37), (1.0, 0.0), (0.2, 3.0)],
         ];
         for model in [Model::Physical, Model::Paper] {
             for n_v in [None, Some(1.5)] {
