@@ -759,6 +759,57 @@ mod tests {
         }
     }
 
+    /// Under a print the fast rows are the overlay applied to the lanes'
+    /// metal values: within the promise of the exact printed path, where the
+    /// metal shows through (a transparent ink and a partial opaque white) and
+    /// where a full opaque white hides it (every row the white's alone).
+    #[test]
+    fn a_printed_scene_is_within_the_promise_of_the_exact_printed_path() {
+        use crate::model::print::{Ink, InkLayer, Print};
+        use crate::model::{IndexSamples, SpectralTerms, Varnish, VarnishIndex};
+        let ps = pairs(3000, 0x9E37_79B9_7F4A_7C15);
+        let samples = IndexSamples::new(
+            vec![450.0, 550.0, 650.0],
+            vec![1.38, 0.43, 0.17],
+            vec![1.9, 2.45, 3.6],
+        )
+        .unwrap();
+        let varnish = Varnish::new(VarnishIndex::Constant(1.5)).unwrap();
+        let ink = |name: &str, coverage: f64, layer: InkLayer| Ink {
+            name: name.into(),
+            coverage,
+            layer,
+        };
+        let white = || InkLayer::Opaque(vec![0.8, 0.85, 0.9]);
+        let prints = [
+            vec![
+                ink("y", 0.6, InkLayer::Transparent(vec![0.1, 0.8, 0.05])),
+                ink("w", 0.3, white()),
+            ],
+            vec![ink("w", 1.0, white())],
+        ];
+        let r = Roughness::anisotropic(0.1, 0.3, 20.0).unwrap();
+        for inks in prints {
+            let print = Print::new(inks).unwrap();
+            let overlay = Overlay::new(&[1.5; 3], None, Some(&print));
+            let terms = SpectralTerms::new(&samples, Some(&varnish)).with_overlay(overlay);
+            let (n_v, indices) = terms.per_wavelength();
+            for model in [Model::Physical, Model::Paper] {
+                let fits = indices.iter().map(|&i| FresnelFit::new(i)).collect();
+                let scene = FastScene::with_varnish(&r, model, n_v.clone(), &indices, fits)
+                    .with_overlay(terms.overlay().cloned());
+                let mut fast = vec![0.0; ps.len() * 3];
+                evaluate(&scene, &ps, &mut fast);
+                let mut exact = vec![0.0; ps.len() * 3];
+                for (p, row) in ps.iter().zip(exact.chunks_mut(3)) {
+                    terms.accumulate(p, &r, model, 1.0, row);
+                }
+                assert!(exact.iter().any(|&v| v > 0.0));
+                assert_within_promise(&fast, &exact, &format!("{print:?} {model:?}"));
+            }
+        }
+    }
+
     /// Found by the property test: a request whose only value (1.4e-51)
     /// underflows f32. Its zero lane must not be certified as a zero by
     /// construction; it is recomputed, being the request's largest.
