@@ -312,6 +312,56 @@ mod tests {
             out[0]
         );
         assert!(rep.converged);
+        // The same at 1/3, where the nearest nodes of one panel over [0, 1]
+        // (0.2971 and 0.3966) are 36 and 63 widths away: only the initial
+        // panels, each two widths wide, can find it.
+        let mut out = [0.0];
+        integrate(
+            plain(move |x| vec![(-((x - 1.0 / 3.0) / w).powi(2)).exp()]),
+            0.0,
+            1.0,
+            500,
+            1e-10,
+            10_000,
+            &mut out,
+        );
+        assert!(
+            (out[0] - exact).abs() < 1e-9 * exact,
+            "{} vs {exact}",
+            out[0]
+        );
+        let mut once = [0.0];
+        integrate(
+            plain(move |x| vec![(-((x - 1.0 / 3.0) / w).powi(2)).exp()]),
+            0.0,
+            1.0,
+            1,
+            1e-10,
+            10_000,
+            &mut once,
+        );
+        assert!(once[0] < 1e-100, "one panel misses it: {}", once[0]);
+    }
+
+    /// A jump at 1/3 keeps its panel's error estimate until the panel
+    /// cannot be bisected in floating point; that panel is then accepted
+    /// (its error taken as 0) and the integral ends, converged, at 2/3 to
+    /// the width of the last panel.
+    #[test]
+    fn a_panel_too_narrow_to_bisect_is_accepted() {
+        let mut out = [0.0];
+        let rep = integrate(
+            plain(|x| vec![if x < 1.0 / 3.0 { 0.0 } else { 1.0 }]),
+            0.0,
+            1.0,
+            1,
+            1e-15,
+            10_000,
+            &mut out,
+        );
+        assert!(rep.converged);
+        assert!((out[0] - 2.0 / 3.0).abs() < 1e-15, "{}", out[0]);
+        assert!(rep.evaluations < 200 * POINTS_PER_PANEL);
     }
 
     #[test]
