@@ -317,6 +317,28 @@ mod tests {
         assert!((clenshaw::<8>(&a, 0.8) as f64 - want).abs() < 1e-7);
     }
 
+    /// Each check point carries 1.25 |c F′(c)|: the differences of its
+    /// neighbours against a central difference 1e-6 wide, for gold's index
+    /// at 550 nm (0.43 + 2.45i), to the O(h²) of the check grid.
+    #[test]
+    fn check_points_carry_the_slope_of_f() {
+        let index = FresnelIndex::new(0.43, 2.45);
+        let checks = checks(index).unwrap();
+        assert_eq!(checks.len(), CHECK_POINTS + 1);
+        for j in [1, 100, 256, 400, CHECK_POINTS - 1] {
+            let (c, f, slope) = checks[j];
+            assert_eq!(c, j as f64 / CHECK_POINTS as f64);
+            assert_eq!(f, fresnel(c, index));
+            let h = 1e-6;
+            let derivative = (fresnel(c + h, index) - fresnel(c - h, index)) / (2.0 * h);
+            let want = 1.25 * (c * derivative).abs();
+            assert!(
+                (slope - want).abs() <= 1e-3 * want,
+                "j = {j}: {slope:e} vs {want:e}"
+            );
+        }
+    }
+
     /// A fit's bound where the series is exact and F has no slope is the
     /// rounding term alone: 1.25 × the recurrence's bound plus the
     /// coefficients' rounding, over F, at every 4th check point and the

@@ -858,6 +858,20 @@ mod tests {
             );
             assert_within_promise(&fast, &exact, &format!("x = {x}"));
         }
+        // Beside the mirror, the uncertain lane is provably negligible (its
+        // finite upper bound is e^−64.5 of the largest): not recomputed.
+        let theta_h = (64.5 * 0.05f64 * 0.05).sqrt().atan().to_degrees();
+        let ps = [
+            Pair::in_plane_deg(30.0, 30.0, 0.0),
+            Pair::in_plane_deg(30.0 - theta_h, 30.0 + theta_h, 0.0),
+        ];
+        let mut fast = [0.0; 2];
+        assert_eq!(evaluate(&scene, &ps, &mut fast), 0);
+        let mut exact = [0.0; 2];
+        for (p, e) in ps.iter().zip(exact.chunks_mut(1)) {
+            scene.exact_row(p, e);
+        }
+        assert_within_promise(&fast, &exact, "beside the mirror");
     }
 
     #[test]
