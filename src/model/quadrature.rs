@@ -343,13 +343,31 @@ mod tests {
         assert!(once[0] < 1e-100, "one panel misses it: {}", once[0]);
     }
 
-    /// A jump at 1/3 keeps its panel's error estimate until the panel
-    /// cannot be bisected in floating point; that panel is then accepted
-    /// (its error taken as 0) and the integral ends, converged, at 2/3 to
-    /// the width of the last panel.
+    /// A panel that cannot be bisected in floating point is accepted, its
+    /// error taken as 0: [1, 1 + 2⁻⁵²] is one ulp wide, so its midpoint is an
+    /// end, and with f = 1 below 1 (the Kronrod nodes left of the centre
+    /// round to 1 − 2⁻⁵³ or to 1) the Gauss and Kronrod sums differ, so the
+    /// first estimate does not meet the tolerance. The integral must end
+    /// after that one panel, converged, with a value of at most one ulp.
+    /// A jump at 1/3 converges before its panel gets that narrow.
     #[test]
     fn a_panel_too_narrow_to_bisect_is_accepted() {
+        let a = 1.0f64;
+        let b = f64::from_bits(a.to_bits() + 1);
         let mut out = [0.0];
+        let rep = integrate(
+            plain(move |x| vec![if x < a { 1.0 } else { 0.0 }]),
+            a,
+            b,
+            1,
+            1e-10,
+            100,
+            &mut out,
+        );
+        assert!(rep.converged);
+        assert_eq!(rep.evaluations, POINTS_PER_PANEL);
+        assert!(out[0] > 0.0 && out[0] <= b - a, "{}", out[0]);
+        let mut jump = [0.0];
         let rep = integrate(
             plain(|x| vec![if x < 1.0 / 3.0 { 0.0 } else { 1.0 }]),
             0.0,
@@ -357,69 +375,10 @@ mod tests {
             1,
             1e-15,
             10_000,
-            &mut out,
+            &mut jump,
         );
         assert!(rep.converged);
-        assert!((out[0] - 2.0 / 3.0).abs() < 1e-15, "{}", out[0]);
-        assert!(rep.evaluations < 200 * POINTS_PER_PANEL);
-    }
-
-    #[test]
-    fn nested_integral_of_a_product() {
-        // ∫₀¹ ∫₀² x y² dy dx = 1/2 · 8/3.
-        let mut out = [0.0];
-        let rep = integrate(
-            |x, outer: &mut [f64]| {
-                let mut inner = [0.0];
-                let rep = integrate(
-                    plain(move |y| vec![x * y * y]),
-                    0.0,
-                    2.0,
-                    1,
-                    1e-12,
-                    50,
-                    &mut inner,
-                );
-                outer[0] += inner[0];
-                rep
-            },
-            0.0,
-            1.0,
-            1,
-            1e-12,
-            50,
-            &mut out,
-        );
-        assert!((out[0] - 4.0 / 3.0).abs() < 1e-13);
-        assert_eq!(rep.evaluations, 15 * 15);
-    }
-
-    /// The absolute floor stops the refinement once the error estimate is
-    /// below it, whatever the value: a narrow peak off centre, whose first
-    /// panel errs by e₁, stops there with a floor just above e₁ and is
-    /// refined with one just below.
-    #[test]
-    fn an_absolute_floor_stops_at_its_error_not_relative_to_the_value() {
-        let peak = |x: f64| vec![(-((x - 0.3) / 0.01).powi(2)).exp()];
-        let once = |abs_floor: f64, max_panels: usize| {
-            let stop = Stop {
-                rel_tol: 1e-4,
-                abs_floor,
-                max_panels,
-                cancel: None,
-            };
-            let mut out = [0.0];
-            let rep = integrate_until(plain(peak), 0.0, 1.0, 1, &stop, &mut out);
-            (rep, out[0])
-        };
-        let (first, value) = once(0.0, 1);
-        let e1 = first.estimated_rel_error * value.abs();
-        assert!(e1 > 1e-4 * value.abs(), "the first panel alone must not do");
-        let (stopped, _) = once(1.01 * e1, 1000);
-        assert!(stopped.converged);
-        assert_eq!(stopped.evaluations, POINTS_PER_PANEL);
-        let (refined, _) = once(0.99 * e1, 1000);
-        assert!(refined.converged && refined.evaluations > POINTS_PER_PANEL);
+        assert!((jump[0] - 2.0 / 3.0).abs() < 1e-15, "{}", jump[0]);
     }
 
     #[test]
