@@ -293,54 +293,33 @@ mod tests {
         assert_eq!(rep.evaluations, 15);
         assert!(rep.converged);
 
-        // A Gaussian of width 1e-3 at 0.3 in [0, 1]: ∫ = w √π.
+        // A Gaussian of width 1e-3 at `centre` in [0, 1] from `panels`
+        // initial panels: ∫ = w √π.
         let w = 1e-3;
-        let mut out = [0.0];
-        let rep = integrate(
-            plain(move |x| vec![(-((x - 0.3) / w).powi(2)).exp()]),
-            0.0,
-            1.0,
-            500,
-            1e-10,
-            10_000,
-            &mut out,
-        );
+        let gaussian = |centre: f64, panels: usize| {
+            let mut out = [0.0];
+            let rep = integrate(
+                plain(move |x| vec![(-((x - centre) / w).powi(2)).exp()]),
+                0.0,
+                1.0,
+                panels,
+                1e-10,
+                10_000,
+                &mut out,
+            );
+            (out[0], rep.converged)
+        };
         let exact = w * std::f64::consts::PI.sqrt();
-        assert!(
-            (out[0] - exact).abs() < 1e-9 * exact,
-            "{} vs {exact}",
-            out[0]
-        );
-        assert!(rep.converged);
+        let (got, converged) = gaussian(0.3, 500);
+        assert!((got - exact).abs() < 1e-9 * exact, "{got} vs {exact}");
+        assert!(converged);
         // The same at 1/3, where the nearest nodes of one panel over [0, 1]
         // (0.2971 and 0.3966) are 36 and 63 widths away: only the initial
         // panels, each two widths wide, can find it.
-        let mut out = [0.0];
-        integrate(
-            plain(move |x| vec![(-((x - 1.0 / 3.0) / w).powi(2)).exp()]),
-            0.0,
-            1.0,
-            500,
-            1e-10,
-            10_000,
-            &mut out,
-        );
-        assert!(
-            (out[0] - exact).abs() < 1e-9 * exact,
-            "{} vs {exact}",
-            out[0]
-        );
-        let mut once = [0.0];
-        integrate(
-            plain(move |x| vec![(-((x - 1.0 / 3.0) / w).powi(2)).exp()]),
-            0.0,
-            1.0,
-            1,
-            1e-10,
-            10_000,
-            &mut once,
-        );
-        assert!(once[0] < 1e-100, "one panel misses it: {}", once[0]);
+        let (got, _) = gaussian(1.0 / 3.0, 500);
+        assert!((got - exact).abs() < 1e-9 * exact, "{got} vs {exact}");
+        let (once, _) = gaussian(1.0 / 3.0, 1);
+        assert!(once < 1e-100, "one panel misses it: {once}");
     }
 
     /// A panel that cannot be bisected in floating point is accepted, its
@@ -379,6 +358,64 @@ mod tests {
         );
         assert!(rep.converged);
         assert!((jump[0] - 2.0 / 3.0).abs() < 1e-15, "{}", jump[0]);
+    }
+
+    #[test]
+    fn nested_integral_of_a_product() {
+        // ∫₀¹ ∫₀² x y² dy dx = 1/2 · 8/3.
+        let mut out = [0.0];
+        let rep = integrate(
+            |x, outer: &mut [f64]| {
+                let mut inner = [0.0];
+                let rep = integrate(
+                    plain(move |y| vec![x * y * y]),
+                    0.0,
+                    2.0,
+                    1,
+                    1e-12,
+                    50,
+                    &mut inner,
+                );
+                outer[0] += inner[0];
+                rep
+            },
+            0.0,
+            1.0,
+            1,
+            1e-12,
+            50,
+            &mut out,
+        );
+        assert!((out[0] - 4.0 / 3.0).abs() < 1e-13);
+        assert_eq!(rep.evaluations, 15 * 15);
+    }
+
+    /// The absolute floor stops the refinement once the error estimate is
+    /// below it, whatever the value: a narrow peak off centre, whose first
+    /// panel errs by e₁, stops there with a floor just above e₁ and is
+    /// refined with one just below.
+    #[test]
+    fn an_absolute_floor_stops_at_its_error_not_relative_to_the_value() {
+        let peak = |x: f64| vec![(-((x - 0.3) / 0.01).powi(2)).exp()];
+        let once = |abs_floor: f64, max_panels: usize| {
+            let stop = Stop {
+                rel_tol: 1e-4,
+                abs_floor,
+                max_panels,
+                cancel: None,
+            };
+            let mut out = [0.0];
+            let rep = integrate_until(plain(peak), 0.0, 1.0, 1, &stop, &mut out);
+            (rep, out[0])
+        };
+        let (first, value) = once(0.0, 1);
+        let e1 = first.estimated_rel_error * value.abs();
+        assert!(e1 > 1e-4 * value.abs(), "the first panel alone must not do");
+        let (stopped, _) = once(1.01 * e1, 1000);
+        assert!(stopped.converged);
+        assert_eq!(stopped.evaluations, POINTS_PER_PANEL);
+        let (refined, _) = once(0.99 * e1, 1000);
+        assert!(refined.converged && refined.evaluations > POINTS_PER_PANEL);
     }
 
     #[test]
