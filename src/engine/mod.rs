@@ -121,6 +121,19 @@ pub struct FastPlan {
     pub fresnel_series_degree: usize,
 }
 
+impl FastPlan {
+    /// The plan of `scene` after it recomputed `recomputed` geometries.
+    pub fn of(scene: &FastScene, recomputed: usize) -> Self {
+        FastPlan {
+            rel_error_bound: fast::REL_ERROR,
+            negligible: fast::NEGLIGIBLE,
+            recomputed_geometries: recomputed,
+            exact_wavelengths: scene.exact_wavelengths(),
+            fresnel_series_degree: scene.max_degree(),
+        }
+    }
+}
+
 /// The absorbing layers, in the plan.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct LayersPlan {
@@ -628,13 +641,7 @@ impl BrdfJob {
                 progress.add(n);
                 plan.evaluation = Evaluation::Batch;
                 plan.precision = Precision::Fast;
-                plan.fast = Some(FastPlan {
-                    rel_error_bound: fast::REL_ERROR,
-                    negligible: fast::NEGLIGIBLE,
-                    recomputed_geometries: recomputed,
-                    exact_wavelengths: scene.exact_wavelengths(),
-                    fresnel_series_degree: scene.max_degree(),
-                });
+                plan.fast = Some(FastPlan::of(scene, recomputed));
             }
             Strategy::Batch => {
                 self.run_batch(executor, cancel, progress, &mut values);

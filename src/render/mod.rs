@@ -32,7 +32,7 @@ use crate::color::tristimulus::TristimulusWeights;
 use crate::engine::{
     FastPlan, FitCache, Precision, FAST_MIN_GEOMETRIES, FAST_MIN_GEOMETRIES_CACHED,
 };
-use crate::model::fast::{self, FastScene};
+use crate::model::fast::FastScene;
 use crate::model::geometry::Pair;
 use crate::model::light::evaluate_until;
 use crate::model::{
@@ -604,13 +604,7 @@ impl RenderJob {
         }
         if let Some(scene) = &fast {
             plan.precision = Precision::Fast;
-            plan.fast = Some(FastPlan {
-                rel_error_bound: fast::REL_ERROR,
-                negligible: fast::NEGLIGIBLE,
-                recomputed_geometries: recomputed,
-                exact_wavelengths: scene.exact_wavelengths(),
-                fresnel_series_degree: scene.max_degree(),
-            });
+            plan.fast = Some(FastPlan::of(scene, recomputed));
         }
         plan.shared_geometries = plan.lit_samples - plan.evaluations;
         plan.coverage_combinations = self.artwork.as_ref().map(|_| combinations);

@@ -1,0 +1,274 @@
+use super::*;
+use crate::model::geometry::uniform_pairs;
+
+/// The whole scene on the calling thread; the number recomputed.
+fn evaluate(scene: &FastScene, pairs: &[Pair], out: &mut [f64]) -> usize {
+    let never = AtomicBool::new(false);
+    scene
+        .evaluate(Executor::Sequential, pairs, out, &never)
+        .expect("not cancelled")
+}
+
+/// Directions uniform over the hemisphere, plus grazing and mirror pairs.
+fn pairs(count: usize, seed: u64) -> Vec<Pair> {
+    let mut out = uniform_pairs(count, seed);
+    for psi in [0.0, 1e-6, 30.0, 60.0, 89.0, 90.0 - 1e-6, 90.0] {
+        for theta in [0.0, 30.0, 60.0, 89.9, 90.0] {
+            for phi in [0.0, 1e-7, 90.0, 180.0] {
+                out.push(Pair::in_plane_deg(psi, theta, phi));
+            }
+        }
+    }
+    out
+}
+
+/// The promise of the module documentation, checked value by value.
+fn assert_within_promise(fast: &[f64], exact: &[f64], what: &str) {
+    let largest = exact.iter().copied().fold(0.0, f64::max);
+    for (i, (&f, &e)) in fast.iter().zip(exact).enumerate() {
+        assert!(f.is_finite() && f >= 0.0, "{what}: value {i} = {f}");
+        let allowed = REL_ERROR
+            * if e >= NEGLIGIBLE * largest {
+                e
+            } else {
+                largest
+            };
+        assert!(
+            (f - e).abs() <= allowed,
+            "{what}: value {i}: fast {f:e}, exact {e:e} (largest {largest:e})"
+        );
+    }
+}
+
+#[test]
+fn fast_is_within_its_promise_of_exact() {
+    let ps = pairs(4000, 0x2545_F491_4F6C_DD1D);
+    let spectra: [&[(f64, f64)]; 4] = [
+        &[(0.2, 3.0)],
+        &[(0.49, 4.86), (1.5, 1.9), (0.05, 2.0)],
+        // A near-lossless wavelength, evaluated exactly, beside a metal:
+        // first, and between two (its column is then not the row's start).
+        &[(1.0, 0.0), (2.29, 3.37)],
+        &[(2.29, 3.37), (1.0, 0.0), (0.2, 3.0)],
+    ];
+    for model in [Model::Physical, Model::Paper] {
+        for n_v in [None, Some(1.5)] {
+            for r in [
+                Roughness::anisotropic(0.2, 0.3, 0.0).unwrap(),
+                Roughness::anisotropic(0.05, 0.4, 30.0).unwrap(),
+                Roughness::isotropic(1e-3).unwrap(),
+                Roughness::isotropic(1.0).unwrap(),
+            ] {
+                for spectrum in spectra {
+                    let indices: Vec<FresnelIndex> = spectrum
+                        .iter()
+                        .map(|&(n, k)| FresnelIndex::relative(n, k, n_v.unwrap_or(1.0)))
+                        .collect();
+                    let scene = FastScene::new(&r, model, n_v, &indices);
+                    let nl = indices.len();
+                    let mut fast = vec![0.0; ps.len() * nl];
+                    evaluate(&scene, &ps, &mut fast);
+                    let mut exact = vec![0.0; ps.len() * nl];
+                    for (p, row) in ps.iter().zip(exact.chunks_mut(nl)) {
+                        scene.exact_row(p, row);
+                    }
+                    assert_within_promise(
+                        &fast,
+                        &exact,
+                        &format!("{model:?} {n_v:?} {r:?} {spectrum:?}"),
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn dispersive_varnish_is_within_the_promise_and_matches_the_exact_path() {
+    use crate::model::{IndexSamples, SpectralTerms, Varnish, VarnishIndex};
+    let ps = pairs(3000, 0x5DEE_CE66_D1CE_4E5B);
+    let varnish = Varnish::new(VarnishIndex::Cauchy {
+        a: 1.5,
+        b_um2: 0.01,
+    })
+    .unwrap();
+    let samples = IndexSamples::new(
+        vec![400.0, 550.0, 700.0],
+        vec![0.49, 0.96, 1.83],
+        vec![4.86, 6.69, 8.31],
+    )
+    .unwrap();
+    let terms = SpectralTerms::new(&samples, Some(&varnish));
+    assert_eq!(
+        terms.varnish_kind(),
+        crate::model::brdf::VarnishKind::Dispersive
+    );
+    let (n_v, indices) = terms.per_wavelength();
+    for model in [Model::Physical, Model::Paper] {
+        let r = Roughness::anisotropic(0.1, 0.3, 20.0).unwrap();
+        let fits = indices.iter().map(|&i| FresnelFit::new(i)).collect();
+        let scene = FastScene::with_varnish(&r, model, n_v.clone(), &indices, fits);
+        let mut fast = vec![0.0; ps.len() * 3];
+        evaluate(&scene, &ps, &mut fast);
+        let mut exact = vec![0.0; ps.len() * 3];
+        for (p, row) in ps.iter().zip(exact.chunks_mut(3)) {
+            scene.exact_row(p, row);
+            // exact_row is the exact path's value.
+            let mut want = [0.0; 3];
+            terms.accumulate(p, &r, model, 1.0, &mut want);
+            assert_eq!(row, &want[..]);
+        }
+        assert_within_promise(&fast, &exact, &format!("dispersive {model:?}"));
+    }
+}
+
+/// Under a print the fast rows are the overlay applied to the lanes'
+/// metal values: within the promise of the exact printed path, where the
+/// metal shows through (a transparent ink and a partial opaque white) and
+/// where a full opaque white hides it (every row the white's alone).
+#[test]
+fn a_printed_scene_is_within_the_promise_of_the_exact_printed_path() {
+    use crate::model::print::{Ink, InkLayer, Print};
+    use crate::model::{IndexSamples, SpectralTerms, Varnish, VarnishIndex};
+    let ps = pairs(3000, 0x9E37_79B9_7F4A_7C15);
+    let samples = IndexSamples::new(
+        vec![450.0, 550.0, 650.0],
+        vec![1.38, 0.43, 0.17],
+        vec![1.9, 2.45, 3.6],
+    )
+    .unwrap();
+    let varnish = Varnish::new(VarnishIndex::Constant(1.5)).unwrap();
+    let ink = |name: &str, coverage: f64, layer: InkLayer| Ink {
+        name: name.into(),
+        coverage,
+        layer,
+    };
+    let white = || InkLayer::Opaque(vec![0.8, 0.85, 0.9]);
+    let prints = [
+        vec![
+            ink("y", 0.6, InkLayer::Transparent(vec![0.1, 0.8, 0.05])),
+            ink("w", 0.3, white()),
+        ],
+        vec![ink("w", 1.0, white())],
+    ];
+    let r = Roughness::anisotropic(0.1, 0.3, 20.0).unwrap();
+    for inks in prints {
+        let print = Print::new(inks).unwrap();
+        let overlay = Overlay::new(&[1.5; 3], None, Some(&print));
+        let terms = SpectralTerms::new(&samples, Some(&varnish)).with_overlay(overlay);
+        let (n_v, indices) = terms.per_wavelength();
+        for model in [Model::Physical, Model::Paper] {
+            let fits = indices.iter().map(|&i| FresnelFit::new(i)).collect();
+            let scene = FastScene::with_varnish(&r, model, n_v.clone(), &indices, fits)
+                .with_overlay(terms.overlay().cloned());
+            let mut fast = vec![0.0; ps.len() * 3];
+            evaluate(&scene, &ps, &mut fast);
+            let mut exact = vec![0.0; ps.len() * 3];
+            for (p, row) in ps.iter().zip(exact.chunks_mut(3)) {
+                terms.accumulate(p, &r, model, 1.0, row);
+            }
+            assert!(exact.iter().any(|&v| v > 0.0));
+            assert_within_promise(&fast, &exact, &format!("{print:?} {model:?}"));
+        }
+    }
+}
+
+/// Found by the property test: a request whose only value (1.4e-51)
+/// underflows f32. Its zero lane must not be certified as a zero by
+/// construction; it is recomputed, being the request's largest.
+#[test]
+fn a_value_below_f32_range_is_recomputed_not_certified_as_zero() {
+    use crate::model::{IndexSamples, SpectralTerms, Varnish, VarnishIndex};
+    let r = Roughness::anisotropic(5.0, 3.527945080031028e-4, -99.85857129495335).unwrap();
+    let varnish = Varnish::new(VarnishIndex::Constant(2.443287573412699)).unwrap();
+    let samples = IndexSamples::new(vec![550.0], vec![0.02], vec![9.613255956895113]).unwrap();
+    let terms = SpectralTerms::new(&samples, Some(&varnish));
+    let (n_v, indices) = terms.per_wavelength();
+    let fits = indices.iter().map(|&i| FresnelFit::new(i)).collect();
+    let scene = FastScene::with_varnish(&r, Model::Physical, n_v, &indices, fits);
+    let ps = [Pair::in_plane_deg(
+        89.999999,
+        89.999999,
+        -10.554963326191043,
+    )];
+    let mut exact = [0.0];
+    scene.exact_row(&ps[0], &mut exact);
+    assert!(exact[0] > 0.0 && exact[0] < 1e-45, "exact {:e}", exact[0]);
+    let mut fast = [0.0];
+    assert_eq!(evaluate(&scene, &ps, &mut fast), 1);
+    assert_eq!(fast, exact);
+}
+
+/// A lane is certified where its counted bound allows, and never past
+/// exp_neg's clamp, where the clamped lobe only bounds the value.
+#[test]
+fn clamped_exponents_are_not_certified() {
+    let r = Roughness::isotropic(0.05).unwrap();
+    let index = FresnelIndex::new(0.2, 3.0);
+    let scene = FastScene::new(&r, Model::Physical, None, &[index]);
+    // tan²θ_h / m² = x: just past the clamp, and well within the bound.
+    for (x, certified) in [(64.5, false), (5.0, true)] {
+        let theta_h = (x * 0.05f64 * 0.05).sqrt().atan().to_degrees();
+        // In the plane, with H tilted by θ_h towards the view.
+        let p = Pair::in_plane_deg(30.0 - theta_h, 30.0 + theta_h, 0.0);
+        let (mut fast, mut exact) = ([0.0], [0.0]);
+        scene.exact_row(&p, &mut exact);
+        // A geometry alone in its request is recomputed unless certified.
+        assert_eq!(
+            evaluate(&scene, &[p], &mut fast),
+            usize::from(!certified),
+            "x = {x}"
+        );
+        assert_within_promise(&fast, &exact, &format!("x = {x}"));
+    }
+    // Beside the mirror, the uncertain lane is provably negligible (its
+    // finite upper bound is e^−64.5 of the largest): not recomputed.
+    let theta_h = (64.5 * 0.05f64 * 0.05).sqrt().atan().to_degrees();
+    let ps = [
+        Pair::in_plane_deg(30.0, 30.0, 0.0),
+        Pair::in_plane_deg(30.0 - theta_h, 30.0 + theta_h, 0.0),
+    ];
+    let mut fast = [0.0; 2];
+    assert_eq!(evaluate(&scene, &ps, &mut fast), 0);
+    let mut exact = [0.0; 2];
+    for (p, e) in ps.iter().zip(exact.chunks_mut(1)) {
+        scene.exact_row(p, e);
+    }
+    assert_within_promise(&fast, &exact, "beside the mirror");
+}
+
+#[test]
+fn float32_keeps_the_promise_only_where_negligible_values_stay_normal() {
+    assert!(float32_keeps_promise(0.0));
+    assert!(float32_keeps_promise(1.0));
+    assert!(float32_keeps_promise(1.2e-32));
+    assert!(!float32_keeps_promise(1.1e-32));
+    assert!(!float32_keeps_promise(1.4e-51));
+    assert!(!float32_keeps_promise(1e39));
+}
+
+/// The f32 threshold decides exactly as the f64 comparison it replaces.
+#[test]
+fn the_f32_threshold_is_the_f64_comparison() {
+    for largest in [0.0, 1e-300, 3.0e-33, 1.0, 0.1, 7.3e12, 1e300, f64::INFINITY] {
+        let t = NEGLIGIBLE * largest;
+        let t32 = negligible_below(largest);
+        for u in [
+            0.0,
+            t32,
+            f32::from_bits(t32.to_bits().saturating_add(1)),
+            t as f32,
+            1e-30,
+            1.0,
+            f32::INFINITY,
+            f32::NAN,
+        ] {
+            let want = u.is_nan() || u as f64 > t;
+            assert_eq!(
+                needs_exact(u, largest),
+                want,
+                "u = {u:e}, largest = {largest:e}"
+            );
+        }
+    }
+}
