@@ -197,6 +197,42 @@ fn seconds(mut f: impl FnMut()) -> f64 {
     started.elapsed().as_secs_f64() / reps as f64
 }
 
+/// Fast at its automatic degree (`scene_of(None)`) and at each forced
+/// degree of F's series, timed on `pairs` and measured against `exact` by
+/// the promise's rule; time per geometry.
+fn fast_settings(
+    family: &'static str,
+    pairs: &[Pair],
+    exact: &[f64],
+    scene_of: impl Fn(Option<usize>) -> FastScene,
+) -> Vec<Setting> {
+    let degrees = std::iter::once(None).chain(glint::model::fresnel_fit::DEGREES.map(Some));
+    degrees
+        .map(|degree| {
+            let scene = scene_of(degree);
+            let mut fast = vec![0.0; exact.len()];
+            let t = seconds(|| {
+                scene.evaluate(
+                    Executor::Sequential,
+                    pairs,
+                    &mut fast,
+                    &std::sync::atomic::AtomicBool::new(false),
+                );
+            });
+            let label = match degree {
+                None => "fast, automatic degree".to_string(),
+                Some(d) => format!("fast, degree {d}"),
+            };
+            Setting {
+                family,
+                label: format!("{label} (series degree {})", scene.max_degree()),
+                seconds_per_geometry: t / pairs.len() as f64,
+                max_rel_error: promise_error(&fast, exact),
+            }
+        })
+        .collect()
+}
+
 /// Exact against fast, and fast at each forced series degree.
 fn precision_settings() -> Vec<Setting> {
     let pairs: Vec<Pair> = random_pairs(1 << 16, 0x9E37_79B9_7F4A_7C15);
@@ -221,33 +257,17 @@ fn precision_settings() -> Vec<Setting> {
         seconds_per_geometry: t_exact * per_geometry,
         max_rel_error: 0.0,
     }];
-    let scenes = std::iter::once((
-        "fast, automatic degree".to_string(),
-        FastScene::new(&roughness, Model::Physical, None, &[index]),
-    ))
-    .chain(glint::model::fresnel_fit::DEGREES.iter().map(|&d| {
-        (
-            format!("fast, degree {d}"),
-            FastScene::with_fresnel_degree(&roughness, Model::Physical, None, &[index], d),
-        )
-    }));
-    for (label, scene) in scenes {
-        let mut fast = vec![0.0; pairs.len()];
-        let t = seconds(|| {
-            scene.evaluate(
-                Executor::Sequential,
-                &pairs,
-                &mut fast,
-                &std::sync::atomic::AtomicBool::new(false),
-            );
-        });
-        out.push(Setting {
-            family: "precision (1 λ)",
-            label: format!("{label} (series degree {})", scene.max_degree()),
-            seconds_per_geometry: t * per_geometry,
-            max_rel_error: promise_error(&fast, &exact),
-        });
-    }
+    out.extend(fast_settings(
+        "precision (1 λ)",
+        &pairs,
+        &exact,
+        |degree| match degree {
+            None => FastScene::new(&roughness, Model::Physical, None, &[index]),
+            Some(d) => {
+                FastScene::with_fresnel_degree(&roughness, Model::Physical, None, &[index], d)
+            }
+        },
+    ));
     out
 }
 
@@ -283,33 +303,17 @@ fn spectral_precision_settings() -> Vec<Setting> {
         seconds_per_geometry: t_exact * per_geometry,
         max_rel_error: 0.0,
     }];
-    let scenes = std::iter::once((
-        "fast, automatic degree".to_string(),
-        FastScene::new(&roughness, Model::Physical, n_v, &indices),
-    ))
-    .chain(glint::model::fresnel_fit::DEGREES.iter().map(|&d| {
-        (
-            format!("fast, degree {d}"),
-            FastScene::with_fresnel_degree(&roughness, Model::Physical, n_v, &indices, d),
-        )
-    }));
-    for (label, scene) in scenes {
-        let mut fast = vec![0.0; pairs.len() * nl];
-        let t = seconds(|| {
-            scene.evaluate(
-                Executor::Sequential,
-                &pairs,
-                &mut fast,
-                &std::sync::atomic::AtomicBool::new(false),
-            );
-        });
-        out.push(Setting {
-            family,
-            label: format!("{label} (series degree {})", scene.max_degree()),
-            seconds_per_geometry: t * per_geometry,
-            max_rel_error: promise_error(&fast, &exact),
-        });
-    }
+    out.extend(fast_settings(
+        family,
+        &pairs,
+        &exact,
+        |degree| match degree {
+            None => FastScene::new(&roughness, Model::Physical, n_v, &indices),
+            Some(d) => {
+                FastScene::with_fresnel_degree(&roughness, Model::Physical, n_v, &indices, d)
+            }
+        },
+    ));
     out
 }
 
