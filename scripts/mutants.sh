@@ -51,9 +51,12 @@ case "${1:-}" in
     args=()
     for f in "${files[@]}"; do args+=(--file "$f"); done
     mkdir -p "$OUT"
-    # Each shard builds in its own copy of the tree; --lib runs the unit tests.
+    # Each shard builds in its own copy of the tree. --cargo-arg=--lib goes to
+    # the build as well as the test: with it a mutant's build recompiles the
+    # unit-test binary only, not every integration test, bench and example that
+    # links the library (5 s against 50 s a mutant here).
     cargo mutants --no-shuffle --profile mutants --shard "$k/$n" "${args[@]}" \
-      --output "$OUT/shard-$k" --timeout 120 --build-timeout 600 -- --lib \
+      --output "$OUT/shard-$k" --timeout 120 --build-timeout 600 --cargo-arg=--lib \
       || true   # cargo-mutants exits non-zero when a mutant is missed
     ;;
   rerun)
@@ -70,7 +73,7 @@ case "${1:-}" in
     done < "$list"
     mkdir -p "$OUT"
     cargo mutants --no-shuffle --profile mutants --shard "$k/$n" "${args[@]}" \
-      --output "$OUT/${RERUN_NAME:-rerun}-$k" --timeout 120 --build-timeout 600 -- --lib \
+      --output "$OUT/${RERUN_NAME:-rerun}-$k" --timeout 120 --build-timeout 600 --cargo-arg=--lib \
       || true
     ;;
   sample)
