@@ -118,6 +118,13 @@ mod tests {
         xyz.map(|v| v * k)
     }
 
+    /// The names the API takes and writes (`"observer"`, openapi/glint.yaml).
+    #[test]
+    fn an_observers_name_is_the_apis() {
+        assert_eq!(Observer::Cie1931.as_str(), "CIE1931_2");
+        assert_eq!(Observer::Cie1964.as_str(), "CIE1964_10");
+    }
+
     #[test]
     fn white_points_agree_with_cie_15_published_values() {
         // CIE 15:2018 Table 11.3 (X, Z with Y = 100). The CIE values are

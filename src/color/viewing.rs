@@ -413,11 +413,52 @@ mod tests {
         assert_eq!(cache.len(), 6);
     }
 
+    /// Two metals' terms on one needed set are kept side by side, and
+    /// keeping a metal's terms again replaces them (two requests that missed
+    /// the cache at once both make and keep them).
+    #[test]
+    fn each_metal_keeps_its_own_terms_and_a_second_keep_replaces() {
+        let db = Database::embedded();
+        let cache = ViewingCache::new();
+        let viewing = d50(&cache, None);
+        let key = viewing.key.clone().unwrap();
+        let bare = |metal: &str| MetalKey {
+            table: db.get(metal).unwrap(),
+            varnish: None,
+        };
+        let terms_of = |metal: &str, w: &[f64]| {
+            SpectralTerms::new(&db.get(metal).unwrap().sample(w).unwrap(), None)
+        };
+        let mut evaluated = Vec::new();
+        for metal in ["al", "au"] {
+            let e = viewing.evaluation(&cache, 1e-4, false, Some(bare(metal)), |w| {
+                Ok::<_, ()>(terms_of(metal, w))
+            });
+            evaluated = e.unwrap().needed.evaluated.clone();
+        }
+        // Weights, one needed set, two metals' terms.
+        assert_eq!(cache.len(), 4);
+        for metal in ["al", "au"] {
+            let again = viewing.evaluation(&cache, 1e-4, false, Some(bare(metal)), |_| Err(()));
+            let terms = again.expect("cached").terms.unwrap();
+            assert_eq!(
+                terms.per_wavelength(),
+                terms_of(metal, &evaluated).per_wavelength()
+            );
+        }
+        let replacement = Arc::new(terms_of("au", &evaluated));
+        cache.insert_terms(&key, 1e-4, &bare("au"), replacement.clone());
+        assert_eq!(cache.len(), 4);
+        let (_, held) = cache.needed_and_terms(&key, 1e-4, Some(&bare("au")));
+        assert!(Arc::ptr_eq(&held.unwrap(), &replacement));
+    }
+
     /// Listed wavelengths are keyed by their values, and the cache stays
     /// within its bound however many viewings pass through it.
     #[test]
     fn the_cache_is_keyed_by_wavelengths_and_bounded() {
         let cache = ViewingCache::new();
+        assert!(cache.is_empty());
         let listed = vec![450.0, 550.0, 650.0];
         let a = d50(&cache, Some(listed.clone()));
         let b = d50(&cache, Some(listed));

@@ -432,6 +432,53 @@ mod tests {
         assert_eq!(terms(&o, &pair), [(0.0, 0.7 / PI)]);
     }
 
+    /// What the plan reports of an overlay: its layers, its overprints of
+    /// non-zero area by name with Demichel's areas worked by hand, and
+    /// whether an opaque ink adds a diffuse term.
+    #[test]
+    fn the_plan_sees_the_layers_the_overprints_and_the_diffuse_term() {
+        let two = Layers {
+            count: 2,
+            optical_depth: vec![0.3],
+        };
+        let print = Print::new(vec![
+            ink("yellow", 0.4, InkLayer::Transparent(vec![0.5])),
+            ink("white", 0.5, InkLayer::Opaque(vec![0.8])),
+        ])
+        .unwrap();
+        let o = Overlay::new(&[1.5], Some(two), Some(&print)).unwrap();
+        assert_eq!(o.layer_count(), 2);
+        let named = |inks: &[&str], area: f64| NamedOverprint {
+            inks: inks.iter().map(|s| s.to_string()).collect(),
+            area,
+        };
+        // a_S = Π c · Π (1 − c): 0.6·0.5, 0.4·0.5, 0.6·0.5, 0.4·0.5.
+        let want = [
+            named(&[], 0.3),
+            named(&["yellow"], 0.2),
+            named(&["white"], 0.3),
+            named(&["yellow", "white"], 0.2),
+        ];
+        assert_eq!(o.overprints().len(), want.len());
+        for (got, want) in o.overprints().iter().zip(&want) {
+            assert_eq!(got.inks, want.inks);
+            assert!((got.area - want.area).abs() < 1e-15, "{got:?}");
+        }
+        assert!(o.has_diffuse());
+        // The white not printed, or only a transparent ink: no diffuse term;
+        // a print's zero-area overprints are not listed.
+        let unprinted = o.with_coverages(&[1.0, 0.0]);
+        assert!(!unprinted.has_diffuse());
+        let full_yellow =
+            Print::new(vec![ink("yellow", 1.0, InkLayer::Transparent(vec![0.5]))]).unwrap();
+        let o = Overlay::new(&[1.5], None, Some(&full_yellow)).unwrap();
+        assert!(!o.has_diffuse());
+        assert_eq!(o.layer_count(), 0);
+        assert_eq!(o.overprints().len(), 1);
+        assert_eq!(o.overprints()[0].inks, ["yellow"]);
+        assert_eq!(o.overprints()[0].area, 1.0);
+    }
+
     #[test]
     fn a_dispersive_varnish_refracts_per_wavelength() {
         let pair = Pair::in_plane_deg(50.0, 10.0, 180.0);
