@@ -43,6 +43,13 @@ mod tests {
         assert_eq!(observation_of_aspecular(110.0), (65.0, 180.0));
     }
 
+    /// The API's six aspecular angles (openapi/glint.yaml, /v1/multiangle),
+    /// those of ASTM E2539's six-angle instruments, in the order reported.
+    #[test]
+    fn the_aspecular_angles_are_the_instruments() {
+        assert_eq!(ASPECULAR_DEG, [-15.0, 15.0, 25.0, 45.0, 75.0, 110.0]);
+    }
+
     /// The multi-angle geometries are built unchecked (api::color): each is
     /// a valid geometry.
     #[test]
