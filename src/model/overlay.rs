@@ -336,6 +336,8 @@ mod tests {
             ink("cyan", 0.35, InkLayer::Transparent(vec![0.8])),
             ink("white", 0.6, InkLayer::Opaque(vec![0.85])),
             ink("yellow", 0.45, InkLayer::Transparent(vec![0.3])),
+            // A second opaque ink hides the first where both are printed.
+            ink("grey", 0.3, InkLayer::Opaque(vec![0.4])),
             ink("magenta", 1.0, InkLayer::Transparent(vec![0.5])),
         ];
         let print = Print::new(inks.clone()).unwrap();
@@ -350,7 +352,7 @@ mod tests {
             let path = 1.0 / cos_v(psi) + 1.0 / cos_v(theta);
             let t_l = dielectric_transmittance(pair.cos_light, n_v);
             let t_v = dielectric_transmittance(pair.cos_view, n_v);
-            let white = t_l * t_v * 0.85 / (PI * n_v * n_v * (1.0 - 0.85 * r_i));
+            let white = |rho: f64| t_l * t_v * rho / (PI * n_v * n_v * (1.0 - rho * r_i));
             let coverages: Vec<f64> = inks.iter().map(|i| i.coverage).collect();
             let (mut metal, mut diffuse) = (0.0, 0.0);
             for s in 0..1u32 << inks.len() {
@@ -372,7 +374,10 @@ mod tests {
                 };
                 match top_opaque {
                     None => metal += a_s * (-(above(usize::MAX) + layer_tau) * path).exp(),
-                    Some(&o) => diffuse += a_s * white * (-(above(o) + layer_tau) * path).exp(),
+                    Some(&o) => {
+                        let rho = inks[o].layer.values()[0];
+                        diffuse += a_s * white(rho) * (-(above(o) + layer_tau) * path).exp()
+                    }
                 }
             }
             let got = terms(&overlay, &pair)[0];
