@@ -413,6 +413,44 @@ mod tests {
         assert_eq!(cache.len(), 6);
     }
 
+    /// The wavelengths skipped at a tolerance t change no tristimulus value
+    /// by more than t/10 of the white's (their weights' share, summed from
+    /// the weights here), some are skipped at t = 1e-2, fewer at 1e-4, and
+    /// a spectrum evaluates them all.
+    #[test]
+    fn the_skipped_wavelengths_weigh_at_most_a_tenth_of_the_tolerance() {
+        let cache = ViewingCache::new();
+        let viewing = d50(&cache, None);
+        let w = &viewing.weights;
+        let mut evaluated_at = Vec::new();
+        for tolerance in [1e-2, 1e-4] {
+            let e = viewing.evaluation(&cache, tolerance, false, None, |_| {
+                Err::<SpectralTerms, ()>(())
+            });
+            let evaluated = e.unwrap().needed.evaluated.clone();
+            for k in 0..3 {
+                let total: f64 = w.weights.iter().map(|x| x[k].abs()).sum();
+                let skipped: f64 = (w.wavelengths_nm.iter().zip(&w.weights))
+                    .filter(|(l, _)| !evaluated.contains(l))
+                    .map(|(_, x)| x[k].abs())
+                    .sum();
+                assert!(
+                    skipped <= 0.1 * tolerance * total,
+                    "{tolerance} {k}: {skipped}"
+                );
+            }
+            evaluated_at.push(evaluated.len());
+        }
+        let all = w.wavelengths_nm.len();
+        assert!(
+            evaluated_at[0] < evaluated_at[1] && evaluated_at[1] < all,
+            "{evaluated_at:?} of {all}"
+        );
+        let spectrum =
+            viewing.evaluation(&cache, 1e-2, true, None, |_| Err::<SpectralTerms, ()>(()));
+        assert_eq!(spectrum.unwrap().needed.evaluated.len(), all);
+    }
+
     /// Two metals' terms on one needed set are kept side by side, and
     /// keeping a metal's terms again replaces them (two requests that missed
     /// the cache at once both make and keep them).
