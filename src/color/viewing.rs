@@ -320,7 +320,8 @@ mod tests {
     }
 
     /// β = π·BRDF (MODEL.md §"Units") at every wavelength, and XYZ is the
-    /// viewing's weights applied to β: gold at 45°/40°, every wavelength.
+    /// viewing's weights applied to β: gold at 45°/40° and 60°/30°/90°,
+    /// every wavelength.
     #[test]
     fn a_colour_is_the_weights_applied_to_pi_times_the_brdf() {
         use crate::engine::Precision;
@@ -346,21 +347,30 @@ mod tests {
                 &table.sample(&needed.evaluated).unwrap(),
                 None,
             )),
-            geometries: vec![Geometry::new(45.0, 40.0, 0.0).unwrap()],
+            geometries: vec![
+                Geometry::new(45.0, 40.0, 0.0).unwrap(),
+                Geometry::new(60.0, 30.0, 90.0).unwrap(),
+            ],
             precision: Precision::Exact,
         };
         let (fits, cancel) = (FitCache::new(), AtomicBool::new(false));
         let brdf = job.run(&fits, &cancel).unwrap().values;
         let (results, _) = colors(&job, &fits, &needed, true, &cancel).unwrap();
-        let beta = results[0].radiance_factor.as_ref().unwrap();
-        assert_eq!(beta.len(), brdf.len());
-        assert!(brdf.iter().all(|&f| f > 0.0));
-        for (&b, &f) in beta.iter().zip(&brdf) {
-            assert_eq!(b, PI * f);
-        }
-        let want = needed.weights.xyz(beta);
-        for (got, want) in results[0].xyz.iter().zip(want) {
-            assert!((got - want).abs() <= 1e-13 * want, "{got} vs {want}");
+        // Each geometry's own row of the job's values (two different ones).
+        let nl = needed.evaluated.len();
+        assert_eq!(brdf.len(), 2 * nl);
+        assert_ne!(brdf[..nl], brdf[nl..]);
+        for (result, brdf) in results.iter().zip(brdf.chunks(nl)) {
+            let beta = result.radiance_factor.as_ref().unwrap();
+            assert_eq!(beta.len(), nl);
+            assert!(brdf.iter().all(|&f| f > 0.0));
+            for (&b, &f) in beta.iter().zip(brdf) {
+                assert_eq!(b, PI * f);
+            }
+            let want = needed.weights.xyz(beta);
+            for (got, want) in result.xyz.iter().zip(want) {
+                assert!((got - want).abs() <= 1e-13 * want, "{got} vs {want}");
+            }
         }
     }
 
