@@ -141,4 +141,29 @@ mod tests {
             }
         }
     }
+
+    /// One wavelength adds scale · F(cos χ) of the scalar lobe to each
+    /// slot (what `glint bench` times), on bare metal and under a varnish.
+    #[test]
+    fn one_wavelength_adds_the_scalar_lobe_times_fresnel() {
+        use crate::model::fresnel::fresnel;
+        let ps = pairs();
+        let r = Roughness::anisotropic(0.1, 0.4, 30.0).unwrap();
+        let index = FresnelIndex::new(0.47, 2.4);
+        for n_v in [None, Some(1.5)] {
+            let mut out = vec![1.0; ps.len()];
+            accumulate_one_wavelength(&ps, &r, Model::Physical, n_v, index, &mut out);
+            let mut lit = 0;
+            for (p, got) in ps.iter().zip(&out) {
+                let want = lobe(p, &r, Model::Physical, n_v)
+                    .map_or(0.0, |l| l.scale * fresnel(l.cos_chi, index));
+                lit += usize::from(want > 0.0);
+                assert!(
+                    (got - (1.0 + want)).abs() <= 1e-15 * (1.0 + want),
+                    "{n_v:?} {p:?}"
+                );
+            }
+            assert!(lit > ps.len() / 2, "{lit} of {}", ps.len());
+        }
+    }
 }
