@@ -272,3 +272,45 @@ fn the_f32_threshold_is_the_f64_comparison() {
         }
     }
 }
+
+/// A geometry's whole spectrum goes through the series side by side (the
+/// rows kernel) exactly when one lobe serves every wavelength and each has
+/// a fit: several wavelengths under no varnish or a constant one, not one
+/// wavelength, a dispersive varnish (a lobe per wavelength) or a wavelength
+/// without a fit. The plan's counts are the fits': wavelengths without one,
+/// and the highest degree among those fitted.
+#[test]
+fn the_spectral_series_serves_one_lobe_of_fitted_wavelengths() {
+    let r = Roughness::isotropic(0.2).unwrap();
+    let gold = [(0.47, 2.4), (0.27, 2.9), (0.16, 3.9)];
+    let indices = |n_v: f64, spectrum: &[(f64, f64)]| -> Vec<FresnelIndex> {
+        (spectrum.iter())
+            .map(|&(n, k)| FresnelIndex::relative(n, k, n_v))
+            .collect()
+    };
+    let fitted = |indices: &[FresnelIndex]| -> Vec<Option<FresnelFit>> {
+        indices.iter().map(|&i| FresnelFit::new(i)).collect()
+    };
+    let scene = |n_v: Vec<Option<f64>>, indices: &[FresnelIndex]| {
+        FastScene::with_varnish(&r, Model::Physical, n_v, indices, fitted(indices))
+    };
+    let bare = indices(1.0, &gold);
+    assert!(scene(vec![None; 3], &bare).series.is_some());
+    let varnished = indices(1.5, &gold);
+    assert!(scene(vec![Some(1.5); 3], &varnished).series.is_some());
+    assert!(scene(vec![None], &bare[..1]).series.is_none());
+    let dispersive = vec![Some(1.52), Some(1.5), Some(1.49)];
+    assert!(scene(dispersive, &varnished).series.is_none());
+    // A lossless wavelength has no fit (it is evaluated exactly).
+    let mixed = indices(1.0, &[(0.47, 2.4), (1.0, 0.0), (0.16, 3.9)]);
+    let fits = fitted(&mixed);
+    assert_eq!(fits.iter().filter(|f| f.is_none()).count(), 1);
+    let degrees: Vec<usize> = fits.iter().flatten().map(|f| f.degree()).collect();
+    let mixed_scene = scene(vec![None; 3], &mixed);
+    assert!(mixed_scene.series.is_none());
+    assert_eq!(mixed_scene.exact_wavelengths(), 1);
+    assert_eq!(mixed_scene.max_degree(), *degrees.iter().max().unwrap());
+    assert!(mixed_scene.max_degree() > 1);
+    let all = scene(vec![None; 3], &bare);
+    assert_eq!(all.exact_wavelengths(), 0);
+}
