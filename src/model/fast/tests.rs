@@ -42,7 +42,9 @@ fn assert_within_promise(fast: &[f64], exact: &[f64], what: &str) {
 
 #[test]
 fn fast_is_within_its_promise_of_exact() {
-    let ps = pairs(4000, 0x2545_F491_4F6C_DD1D);
+    // 4240 pairs: the last block of 144 ends in a partial tile (144 = 2·SUB + 16).
+    let ps = pairs(4100, 0x2545_F491_4F6C_DD1D);
+    assert_eq!(ps.len() % BLOCK, 2 * SUB + 16);
     let spectra: [&[(f64, f64)]; 4] = [
         &[(0.2, 3.0)],
         &[(0.49, 4.86), (1.5, 1.9), (0.05, 2.0)],
