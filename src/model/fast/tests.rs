@@ -316,3 +316,62 @@ fn the_spectral_series_serves_one_lobe_of_fitted_wavelengths() {
     let all = scene(vec![None; 3], &bare);
     assert_eq!(all.exact_wavelengths(), 0);
 }
+
+/// The lanes alone (what `glint bench` times against f32 peers): one fitted
+/// wavelength on bare metal gives the values and bounds of the whole path,
+/// rounded to f32, and the largest certified lower bound, which lies at or
+/// below the largest value and within the lanes' budget of it; with two
+/// wavelengths or anything over the metal there is no such single loop.
+#[test]
+fn the_lanes_alone_are_the_one_wavelength_path_in_f32() {
+    let ps = pairs(600, 0x9E37_79B9_7F4A_7C15);
+    let r = Roughness::anisotropic(0.1, 0.3, 20.0).unwrap();
+    let gold = FresnelIndex::new(0.47, 2.4);
+    let scene = FastScene::new(&r, Model::Physical, None, &[gold]);
+    let mut lanes = FastPairs::default();
+    scene.extend_lanes(&mut lanes, &ps);
+    let (mut out, mut upper) = (vec![0.0f32; ps.len()], vec![0.0f32; ps.len()]);
+    let lower = scene
+        .evaluate_lanes(lanes.slice(0..ps.len()), &mut out, &mut upper)
+        .expect("one fitted wavelength on bare metal");
+    let mut exact = vec![0.0; ps.len()];
+    for (p, row) in ps.iter().zip(exact.chunks_mut(1)) {
+        scene.exact_row(p, row);
+    }
+    // The lower bound is the largest certified value's, less the budget.
+    let certified = (out.iter().zip(&upper))
+        .filter(|(_, &u)| u == 0.0)
+        .map(|(&v, _)| v)
+        .fold(0.0f32, f32::max);
+    assert!(lower > 0.0 && lower <= certified, "{lower} {certified}");
+    assert!(
+        lower as f64 >= (1.0 - REL_ERROR) * certified as f64,
+        "{lower} {certified}"
+    );
+    // With the uncertain lanes recomputed, as the whole path does, the
+    // values keep the promise.
+    let mut as_f64: Vec<f64> = out.iter().map(|&v| v as f64).collect();
+    let mut recomputed = 0;
+    for_each_needing_exact(&upper, lower as f64, |i| {
+        as_f64[i] = exact[i];
+        recomputed += 1;
+    });
+    assert!(recomputed < ps.len() / 10, "{recomputed}");
+    assert_within_promise(&as_f64, &exact, "lanes");
+    let two = FastScene::new(&r, Model::Physical, None, &[gold, gold]);
+    let none = two.evaluate_lanes(lanes.slice(0..ps.len()), &mut out, &mut upper);
+    assert_eq!(none, None);
+    let print = crate::model::print::Print::new(vec![crate::model::print::Ink {
+        name: "y".into(),
+        coverage: 0.5,
+        layer: crate::model::print::InkLayer::Transparent(vec![0.3]),
+    }])
+    .unwrap();
+    let printed = FastScene::new(&r, Model::Physical, None, &[gold]).with_overlay(Overlay::new(
+        &[1.0],
+        None,
+        Some(&print),
+    ));
+    let none = printed.evaluate_lanes(lanes.slice(0..ps.len()), &mut out, &mut upper);
+    assert_eq!(none, None);
+}
