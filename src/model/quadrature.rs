@@ -418,6 +418,32 @@ mod tests {
         assert!(refined.converged && refined.evaluations > POINTS_PER_PANEL);
     }
 
+    /// The panel bisected is the one with the largest error relative to
+    /// each component's integral: a faint component (1e-9) with a narrow
+    /// peak beside a bright oscillating one. Ranked by absolute error the
+    /// bright component would take the bisections long after it has met
+    /// the tolerance, and the budget would run out.
+    #[test]
+    fn the_panel_bisected_has_the_largest_relative_error() {
+        let (centre, width) = (0.2, 0.01);
+        let f = |x: f64| {
+            vec![
+                1e-9 * (-((x - centre) / width).powi(2)).exp(),
+                1.0 + 0.5 * (40.0 * x).sin(),
+            ]
+        };
+        let mut out = [0.0; 2];
+        // 12 panels do with the relative ranking; the absolute one takes 60.
+        let rep = integrate(plain(f), 0.0, 1.0, 4, 1e-6, 24, &mut out);
+        assert!(rep.converged, "{rep:?}");
+        // The peak lies well inside [0, 1]: ∫ = w√π to far below 1e-6.
+        let peak = 1e-9 * width * std::f64::consts::PI.sqrt();
+        assert!((out[0] - peak).abs() <= 1e-6 * peak, "{} vs {peak}", out[0]);
+        // ∫₀¹ 1 + 0.5 sin 40x dx = 1 + (1 − cos 40)/80.
+        let smooth = 1.0 + (1.0 - 40f64.cos()) / 80.0;
+        assert!((out[1] - smooth).abs() <= 1e-6 * smooth);
+    }
+
     #[test]
     fn reports_non_convergence_when_the_budget_runs_out() {
         let mut out = [0.0];
