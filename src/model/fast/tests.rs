@@ -375,3 +375,108 @@ fn the_lanes_alone_are_the_one_wavelength_path_in_f32() {
     let none = printed.evaluate_lanes(lanes.slice(0..ps.len()), &mut out, &mut upper);
     assert_eq!(none, None);
 }
+
+/// Every lane above the threshold is reported, at its index: two in one
+/// chunk of 64 (an exclusive or of the chunk's tests would see none), one
+/// in the second chunk, an infinite bound; a bound at the threshold itself
+/// or below it is negligible.
+#[test]
+fn every_lane_above_the_negligible_threshold_is_reported() {
+    let mut upper = vec![0.0f32; 200];
+    let threshold = negligible_below(1.0);
+    upper[3] = 1.0;
+    upper[5] = 2.0 * threshold;
+    upper[70] = f32::INFINITY;
+    upper[130] = threshold;
+    upper[131] = 0.5 * threshold;
+    let mut reported = Vec::new();
+    for_each_needing_exact(&upper, 1.0, |i| reported.push(i));
+    assert_eq!(reported, [3, 5, 70]);
+    assert!((threshold as f64) <= NEGLIGIBLE && threshold.next_up() as f64 > NEGLIGIBLE);
+}
+
+/// A printed block's bounds, against the exact printed values: an uncertain
+/// row's bound is above each of its exact values, the lower bound is at or
+/// below the largest exact value of the certified rows and within the
+/// budget of it, and where a full opaque white hides the metal every row is
+/// certified (its value is the white's alone, whatever the lanes gave).
+#[test]
+fn a_printed_blocks_bounds_hold_against_the_exact_printed_values() {
+    use crate::model::print::{Ink, InkLayer, Print};
+    use crate::model::{IndexSamples, SpectralTerms};
+    // Grazing and mirror pairs make uncertain lanes; no varnish, so the
+    // lobe has its sharpest peaks.
+    let ps: Vec<Pair> = pairs(0, 1).into_iter().take(BLOCK).collect();
+    let samples = IndexSamples::new(vec![450.0, 650.0], vec![1.38, 0.17], vec![1.9, 3.6]).unwrap();
+    let ink = |name: &str, coverage: f64, layer: InkLayer| Ink {
+        name: name.into(),
+        coverage,
+        layer,
+    };
+    let r = Roughness::isotropic(1e-3).unwrap();
+    let mut uncertain_seen = 0;
+    for (inks, hidden) in [
+        (
+            vec![
+                ink("y", 0.6, InkLayer::Transparent(vec![0.1, 0.8])),
+                ink("w", 0.3, InkLayer::Opaque(vec![0.8, 0.9])),
+            ],
+            false,
+        ),
+        (vec![ink("w", 1.0, InkLayer::Opaque(vec![0.8, 0.9]))], true),
+    ] {
+        let print = Print::new(inks).unwrap();
+        let terms = SpectralTerms::new(&samples, None).with_overlay(Overlay::new(
+            &[1.0; 2],
+            None,
+            Some(&print),
+        ));
+        let (n_v, indices) = terms.per_wavelength();
+        let fits = indices.iter().map(|&i| FresnelFit::new(i)).collect();
+        let scene = FastScene::with_varnish(&r, Model::Physical, n_v, &indices, fits)
+            .with_overlay(terms.overlay().cloned());
+        let mut lanes = FastPairs::default();
+        scene.extend_lanes(&mut lanes, &ps);
+        let (mut out, mut upper) = (vec![0.0; ps.len() * 2], vec![0.0f32; ps.len()]);
+        let mut scratch = Scratch::default();
+        let lower = scene.evaluate_block(
+            &ps,
+            lanes.slice(0..ps.len()),
+            &mut out,
+            &mut upper,
+            &mut scratch,
+        );
+        let mut largest_certified = 0.0f64;
+        for (i, p) in ps.iter().enumerate() {
+            let mut exact = [0.0; 2];
+            terms.accumulate(p, &r, Model::Physical, 1.0, &mut exact);
+            if upper[i] == 0.0 {
+                largest_certified = exact.iter().copied().fold(largest_certified, f64::max);
+            } else {
+                uncertain_seen += 1;
+                for e in exact {
+                    assert!(
+                        e <= upper[i] as f64,
+                        "pair {i}: {e} above its bound {}",
+                        upper[i]
+                    );
+                }
+            }
+        }
+        assert!(lower <= largest_certified, "{lower} vs {largest_certified}");
+        assert!(
+            lower >= (1.0 - REL_ERROR) * largest_certified,
+            "{lower} vs {largest_certified}"
+        );
+        if hidden {
+            assert!(
+                upper.iter().all(|&u| u == 0.0),
+                "a hidden metal is certified"
+            );
+        }
+    }
+    assert!(
+        uncertain_seen > 0,
+        "the mixed print must have uncertain rows"
+    );
+}
