@@ -31,6 +31,8 @@ pub const DEGREES: [usize; 5] = [8, 12, 16, 24, 32];
 pub const MAX_DEGREE: usize = 32;
 /// Uniform points in c at which the fit is checked (plus c = 1).
 pub const CHECK_POINTS: usize = 512;
+// The rounding term is taken at every 4th check point, the last included.
+const _: () = assert!(CHECK_POINTS.is_multiple_of(4));
 /// Relative error (in units of f32 rounding, 2⁻²⁴) that the fast lobe's
 /// cos χ may carry: |h|² from rounded (bare) or refracted (varnished)
 /// components, its square root and a halving; 3 bare, 7 varnished.
@@ -116,8 +118,9 @@ impl FresnelFit {
             let t = 2.0 * c - 1.0;
             truncation = truncation.max((s - f).abs() / f);
             // The running bound is a smooth function of t (a weighted sum of
-            // |b_k(t)|, polynomials): every 4th point, with a margin of 1.25.
-            if j % 4 == 0 || j == checks.len() - 1 {
+            // |b_k(t)|, polynomials): every 4th point (the last one, t = 1,
+            // among them), with a margin of 1.25.
+            if j % 4 == 0 {
                 let running = 1.25 * clenshaw_rounding_bound(&a[..nodes], t);
                 rounding = rounding.max((running + coefficient_rounding) / f);
             }
@@ -374,6 +377,43 @@ mod tests {
         );
         // Near the middle, not at the ends.
         assert!(want > 30.0 * u);
+    }
+
+    /// A series cut short: 0.5 + 0.4 T₂ + 0.01 T₄ truncated after T₂ errs
+    /// by 0.01 |T₄(t)| against F = 0.1 + 0.8t² + 0.01 T₄(t), T₄ = 8t⁴ − 8t² + 1;
+    /// the bound is 1.5 times the largest relative truncation plus the
+    /// rounding term of the kept series (as in the test above, over this F).
+    #[test]
+    fn the_truncation_term_is_the_largest_relative_error_of_the_cut_series() {
+        let mut full = [0.0f64; MAX_DEGREE + 1];
+        (full[0], full[2], full[4]) = (0.5, 0.4, 0.01);
+        let t_of = |j: usize| 2.0 * (j as f64 / CHECK_POINTS as f64) - 1.0;
+        let t4 = |t: f64| 8.0 * t.powi(4) - 8.0 * t * t + 1.0;
+        let f_of = |t: f64| 0.1 + 0.8 * t * t + 0.01 * t4(t);
+        let checks: Vec<(f64, f64, f64)> = (0..=CHECK_POINTS)
+            .map(|j| (j as f64 / CHECK_POINTS as f64, f_of(t_of(j)), 0.0))
+            .collect();
+        let u = F32_UNIT;
+        let truncation = (0..=CHECK_POINTS)
+            .map(|j| 0.01 * t4(t_of(j)).abs() / f_of(t_of(j)))
+            .fold(0.0, f64::max);
+        let rounding = (0..=CHECK_POINTS)
+            .filter(|j| j % 4 == 0)
+            .map(|j| {
+                let t = t_of(j);
+                let kept = 0.1 + 0.8 * t * t;
+                let running = 1.6 * u + 0.8 * t.abs() * u + (0.1 + kept) * u;
+                (1.25 * running + 0.9 * u) / f_of(t)
+            })
+            .fold(0.0, f64::max);
+        let want = 1.5 * truncation + rounding;
+        let fit = FresnelFit::truncated(&full, 2, &checks);
+        assert!(
+            (fit.rel_error_bound - want).abs() <= 1e-6 * want,
+            "{:e} vs {want:e}",
+            fit.rel_error_bound
+        );
+        assert!(truncation > 1e3 * rounding);
     }
 
     /// The recurrence's rounding bound worked by hand for 0.25 + 0.5 T1 at

@@ -459,4 +459,35 @@ mod tests {
         assert!(!rep.converged);
         assert!(rep.estimated_rel_error > 1e-14);
     }
+
+    /// An inner integral that runs out of budget leaves the outer one
+    /// unconverged, however easily the outer rule meets its own tolerance.
+    #[test]
+    fn an_inner_integral_out_of_budget_leaves_the_outer_unconverged() {
+        let mut out = [0.0];
+        let rep = integrate(
+            |_, outer: &mut [f64]| {
+                let mut inner = [0.0];
+                let rep = integrate(
+                    plain(|y| vec![y.abs().sqrt().sin() / (y + 1e-9)]),
+                    0.0,
+                    1.0,
+                    1,
+                    1e-14,
+                    3,
+                    &mut inner,
+                );
+                outer[0] += inner[0];
+                rep
+            },
+            0.0,
+            1.0,
+            1,
+            1e-3,
+            50,
+            &mut out,
+        );
+        assert!(!rep.converged);
+        assert!(rep.estimated_rel_error > 1e-14);
+    }
 }
