@@ -344,39 +344,54 @@ mod tests {
 
     /// A fit's bound where the series is exact and F has no slope is the
     /// rounding term alone: 1.25 × the recurrence's bound plus the
-    /// coefficients' rounding, over F, at every 4th check point and the
-    /// last. For 0.5 + 0.4 T2, F = 0.1 + 0.8t², by hand (as in the test
-    /// below): k = 2 gives 2u(0.4 + 0.4), k = 1 gives u(0 + 0.8|t|), the final
-    /// step u(0.1 + F); the coefficients round by u(0.5 + 0.4). F is smallest
-    /// in the middle, so the largest ratio is near t = 0, away from the
-    /// ends.
+    /// coefficients' rounding, over F, at every 4th check point (the last
+    /// among them). For 0.5 + 0.4 T2, F = 0.1 + 0.8t², by hand (as in the
+    /// test below): k = 2 gives 2u(0.4 + 0.4), k = 1 gives u(0 + 0.8|t|), the
+    /// final step u(0.1 + F); the coefficients round by u(0.5 + 0.4). F is
+    /// smallest in the middle, so the largest ratio is near t = 0, away from
+    /// the ends. With check points that carry a slope |c F′| = g·c the
+    /// sensitivity term adds, at every point, g · (8u·c + u|t|/2) / F: c's
+    /// error of COS_CHI_ULPS = 8 ulps and t = 2c − 1's rounding.
     #[test]
-    fn the_rounding_term_is_taken_at_every_fourth_check_point_over_f() {
+    fn the_rounding_and_sensitivity_terms_are_taken_over_f() {
         let mut full = [0.0f64; MAX_DEGREE + 1];
         full[0] = 0.5;
         full[2] = 0.4;
         let t_of = |j: usize| 2.0 * (j as f64 / CHECK_POINTS as f64) - 1.0;
         let f_of = |t: f64| 0.1 + 0.8 * t * t;
-        let checks: Vec<(f64, f64, f64)> = (0..=CHECK_POINTS)
-            .map(|j| (j as f64 / CHECK_POINTS as f64, f_of(t_of(j)), 0.0))
-            .collect();
         let u = F32_UNIT;
-        let want = (0..=CHECK_POINTS)
-            .filter(|j| j % 4 == 0 || *j == CHECK_POINTS)
+        let rounding = (0..=CHECK_POINTS)
+            .filter(|j| j % 4 == 0)
             .map(|j| {
                 let t = t_of(j);
                 let running = 1.6 * u + 0.8 * t.abs() * u + (0.1 + f_of(t)) * u;
                 (1.25 * running + 0.9 * u) / f_of(t)
             })
             .fold(0.0, f64::max);
-        let fit = FresnelFit::truncated(&full, 2, &checks);
-        assert!(
-            (fit.rel_error_bound - want).abs() <= 1e-8 * want,
-            "{:e} vs {want:e}",
-            fit.rel_error_bound
-        );
         // Near the middle, not at the ends.
-        assert!(want > 30.0 * u);
+        assert!(rounding > 30.0 * u);
+        for g in [0.0, 0.8] {
+            let checks: Vec<(f64, f64, f64)> = (0..=CHECK_POINTS)
+                .map(|j| {
+                    let c = j as f64 / CHECK_POINTS as f64;
+                    (c, f_of(t_of(j)), g * c)
+                })
+                .collect();
+            let sensitivity = (0..=CHECK_POINTS)
+                .map(|j| {
+                    let (c, t) = (j as f64 / CHECK_POINTS as f64, t_of(j));
+                    g * (8.0 * u * c + 0.5 * u * t.abs()) / f_of(t)
+                })
+                .fold(0.0, f64::max);
+            let want = rounding + sensitivity;
+            let fit = FresnelFit::truncated(&full, 2, &checks);
+            assert!(
+                (fit.rel_error_bound - want).abs() <= 1e-8 * want,
+                "g = {g}: {:e} vs {want:e}",
+                fit.rel_error_bound
+            );
+            assert!(g == 0.0 || sensitivity > 10.0 * u);
+        }
     }
 
     /// A series cut short: 0.5 + 0.4 T₂ + 0.01 T₄ truncated after T₂ errs
