@@ -395,6 +395,98 @@ fn every_lane_above_the_negligible_threshold_is_reported() {
     assert!((threshold as f64) <= NEGLIGIBLE && threshold.next_up() as f64 > NEGLIGIBLE);
 }
 
+/// One block of `ps` through `scene`, its bounds held against `exact` (a
+/// pair's exact row): each uncertain row's bound is above its exact
+/// values, and the lower bound returned is at or below the certified rows'
+/// largest exact value and within the budget of it. Returns the bounds.
+fn assert_block_bounds(
+    scene: &FastScene,
+    ps: &[Pair],
+    exact: impl Fn(&Pair, &mut [f64]),
+) -> Vec<f32> {
+    let nl = scene.indices.len();
+    let mut lanes = FastPairs::default();
+    scene.extend_lanes(&mut lanes, ps);
+    let (mut out, mut upper) = (vec![0.0; ps.len() * nl], vec![0.0f32; ps.len()]);
+    let mut scratch = Scratch::default();
+    let lower = scene.evaluate_block(
+        ps,
+        lanes.slice(0..ps.len()),
+        &mut out,
+        &mut upper,
+        &mut scratch,
+    );
+    let mut largest_certified = 0.0f64;
+    let mut row = vec![0.0; nl];
+    for (i, p) in ps.iter().enumerate() {
+        row.fill(0.0);
+        exact(p, &mut row);
+        if upper[i] == 0.0 {
+            largest_certified = row.iter().copied().fold(largest_certified, f64::max);
+        } else {
+            for &e in &row {
+                assert!(
+                    e <= upper[i] as f64,
+                    "pair {i}: {e} above its bound {}",
+                    upper[i]
+                );
+            }
+        }
+    }
+    assert!(largest_certified > 0.0);
+    assert!(lower <= largest_certified, "{lower} vs {largest_certified}");
+    assert!(
+        lower >= (1.0 - REL_ERROR) * largest_certified,
+        "{lower} vs {largest_certified}"
+    );
+    upper
+}
+
+/// The bounds of a block on bare and varnished metal, for each way the
+/// fast scene evaluates one: a single fitted wavelength (one fused loop),
+/// every wavelength fitted (the series side by side), one lossless
+/// wavelength among fitted ones (a column per fitted wavelength and the
+/// lossless one exactly), and a dispersive varnish (a lobe per wavelength).
+#[test]
+fn a_blocks_bounds_hold_against_the_exact_values_on_every_path() {
+    use crate::model::{IndexSamples, SpectralTerms, Varnish, VarnishIndex};
+    let ps: Vec<Pair> = pairs(400, 7).into_iter().take(BLOCK).collect();
+    let r = Roughness::anisotropic(0.02, 0.1, 30.0).unwrap();
+    let metals: [&[(f64, f64, f64)]; 3] = [
+        &[(550.0, 0.47, 2.4)],
+        &[(450.0, 1.38, 1.9), (550.0, 0.43, 2.45), (650.0, 0.17, 3.6)],
+        &[(450.0, 1.38, 1.9), (550.0, 1.0, 0.0), (650.0, 0.17, 3.6)],
+    ];
+    let varnishes = [
+        None,
+        Some(VarnishIndex::Constant(1.5)),
+        Some(VarnishIndex::Cauchy {
+            a: 1.5,
+            b_um2: 0.01,
+        }),
+    ];
+    for metal in metals {
+        let samples = IndexSamples::new(
+            metal.iter().map(|m| m.0).collect(),
+            metal.iter().map(|m| m.1).collect(),
+            metal.iter().map(|m| m.2).collect(),
+        )
+        .unwrap();
+        for index in varnishes {
+            let varnish = index.map(|i| Varnish::new(i).unwrap());
+            let terms = SpectralTerms::new(&samples, varnish.as_ref());
+            let (n_v, indices) = terms.per_wavelength();
+            for model in [Model::Physical, Model::Paper] {
+                let fits = indices.iter().map(|&i| FresnelFit::new(i)).collect();
+                let scene = FastScene::with_varnish(&r, model, n_v.clone(), &indices, fits);
+                assert_block_bounds(&scene, &ps, |p, row| {
+                    terms.accumulate(p, &r, model, 1.0, row);
+                });
+            }
+        }
+    }
+}
+
 /// A printed block's bounds, against the exact printed values: an uncertain
 /// row's bound is above each of its exact values, the lower bound is at or
 /// below the largest exact value of the certified rows and within the
@@ -435,39 +527,10 @@ fn a_printed_blocks_bounds_hold_against_the_exact_printed_values() {
         let fits = indices.iter().map(|&i| FresnelFit::new(i)).collect();
         let scene = FastScene::with_varnish(&r, Model::Physical, n_v, &indices, fits)
             .with_overlay(terms.overlay().cloned());
-        let mut lanes = FastPairs::default();
-        scene.extend_lanes(&mut lanes, &ps);
-        let (mut out, mut upper) = (vec![0.0; ps.len() * 2], vec![0.0f32; ps.len()]);
-        let mut scratch = Scratch::default();
-        let lower = scene.evaluate_block(
-            &ps,
-            lanes.slice(0..ps.len()),
-            &mut out,
-            &mut upper,
-            &mut scratch,
-        );
-        let mut largest_certified = 0.0f64;
-        for (i, p) in ps.iter().enumerate() {
-            let mut exact = [0.0; 2];
-            terms.accumulate(p, &r, Model::Physical, 1.0, &mut exact);
-            if upper[i] == 0.0 {
-                largest_certified = exact.iter().copied().fold(largest_certified, f64::max);
-            } else {
-                uncertain_seen += 1;
-                for e in exact {
-                    assert!(
-                        e <= upper[i] as f64,
-                        "pair {i}: {e} above its bound {}",
-                        upper[i]
-                    );
-                }
-            }
-        }
-        assert!(lower <= largest_certified, "{lower} vs {largest_certified}");
-        assert!(
-            lower >= (1.0 - REL_ERROR) * largest_certified,
-            "{lower} vs {largest_certified}"
-        );
+        let upper = assert_block_bounds(&scene, &ps, |p, row| {
+            terms.accumulate(p, &r, Model::Physical, 1.0, row);
+        });
+        uncertain_seen += upper.iter().filter(|&&u| u != 0.0).count();
         if hidden {
             assert!(
                 upper.iter().all(|&u| u == 0.0),
