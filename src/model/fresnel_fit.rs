@@ -394,6 +394,25 @@ mod tests {
         }
     }
 
+    /// The degree-32 interpolant takes F's values at the 33 Chebyshev nodes
+    /// t_j = cos(π(j + ½)/33) of [−1, 1] (c = (t + 1)/2), summed here as
+    /// a₀ + Σ a_k cos(k·θ_j) with θ_j = π(j + ½)/33 (T_k(cos θ) = cos kθ).
+    #[test]
+    fn the_interpolant_takes_f_at_the_33_chebyshev_nodes() {
+        use std::f64::consts::PI;
+        let gold = FresnelIndex::new(0.47, 2.4);
+        let a = chebyshev_interpolant(gold);
+        for j in 0..33 {
+            let theta = PI * (j as f64 + 0.5) / 33.0;
+            let sum: f64 = a[0]
+                + (1..=MAX_DEGREE)
+                    .map(|k| a[k] * (k as f64 * theta).cos())
+                    .sum::<f64>();
+            let f = fresnel(0.5 * (theta.cos() + 1.0), gold);
+            assert!((sum - f).abs() <= 1e-14, "node {j}: {sum} vs {f}");
+        }
+    }
+
     /// A series cut short: 0.5 + 0.4 T₂ + 0.01 T₄ truncated after T₂ errs
     /// by 0.01 |T₄(t)| against F = 0.1 + 0.8t² + 0.01 T₄(t), T₄ = 8t⁴ − 8t² + 1;
     /// the bound is 1.5 times the largest relative truncation plus the
