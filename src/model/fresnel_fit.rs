@@ -396,20 +396,24 @@ mod tests {
 
     /// The degree-32 interpolant takes F's values at the 33 Chebyshev nodes
     /// t_j = cos(π(j + ½)/33) of [−1, 1] (c = (t + 1)/2), summed here as
-    /// a₀ + Σ a_k cos(k·θ_j) with θ_j = π(j + ½)/33 (T_k(cos θ) = cos kθ).
+    /// a₀ + Σ a_k cos(k·θ_j) with θ_j = π(j + ½)/33 (T_k(cos θ) = cos kθ):
+    /// for gold, and for an index of 0.6 whose total internal reflection
+    /// puts a kink in F at cos χ = 0.8, so that its series does not
+    /// converge and another degree-32 interpolant would miss these nodes.
     #[test]
     fn the_interpolant_takes_f_at_the_33_chebyshev_nodes() {
         use std::f64::consts::PI;
-        let gold = FresnelIndex::new(0.47, 2.4);
-        let a = chebyshev_interpolant(gold);
-        for j in 0..33 {
-            let theta = PI * (j as f64 + 0.5) / 33.0;
-            let sum: f64 = a[0]
-                + (1..=MAX_DEGREE)
-                    .map(|k| a[k] * (k as f64 * theta).cos())
-                    .sum::<f64>();
-            let f = fresnel(0.5 * (theta.cos() + 1.0), gold);
-            assert!((sum - f).abs() <= 1e-14, "node {j}: {sum} vs {f}");
+        for index in [FresnelIndex::new(0.47, 2.4), FresnelIndex::new(0.6, 0.0)] {
+            let a = chebyshev_interpolant(index);
+            for j in 0..33 {
+                let theta = PI * (j as f64 + 0.5) / 33.0;
+                let sum: f64 = a[0]
+                    + (1..=MAX_DEGREE)
+                        .map(|k| a[k] * (k as f64 * theta).cos())
+                        .sum::<f64>();
+                let f = fresnel(0.5 * (theta.cos() + 1.0), index);
+                assert!((sum - f).abs() <= 1e-14, "{index:?} node {j}: {sum} vs {f}");
+            }
         }
     }
 
