@@ -54,9 +54,11 @@ case "${1:-}" in
     # Each shard builds in its own copy of the tree. --cargo-arg=--lib goes to
     # the build as well as the test: with it a mutant's build recompiles the
     # unit-test binary only, not every integration test, bench and example that
-    # links the library (5 s against 50 s a mutant here).
+    # links the library (5 s against 50 s a mutant here). Round-robin, so that
+    # a file of slow mutants (timeouts) is spread over the shards instead of
+    # holding one; 60 s is a dozen times the unit tests' own time.
     cargo mutants --no-shuffle --profile mutants --shard "$k/$n" "${args[@]}" \
-      --output "$OUT/shard-$k" --timeout 120 --build-timeout 600 --cargo-arg=--lib \
+      --output "$OUT/shard-$k" --sharding round-robin --timeout 60 --build-timeout 600 --cargo-arg=--lib \
       || true   # cargo-mutants exits non-zero when a mutant is missed
     ;;
   rerun)
@@ -73,7 +75,7 @@ case "${1:-}" in
     done < "$list"
     mkdir -p "$OUT"
     cargo mutants --no-shuffle --profile mutants --shard "$k/$n" "${args[@]}" \
-      --output "$OUT/${RERUN_NAME:-rerun}-$k" --timeout 120 --build-timeout 600 --cargo-arg=--lib \
+      --output "$OUT/${RERUN_NAME:-rerun}-$k" --sharding round-robin --timeout 60 --build-timeout 600 --cargo-arg=--lib \
       || true
     ;;
   sample)
