@@ -543,3 +543,32 @@ fn a_printed_blocks_bounds_hold_against_the_exact_printed_values() {
         "the mixed print must have uncertain rows"
     );
 }
+
+/// Lanes appended in two runs are those of the pairs appended at once:
+/// the second run lengthens the columns after the first, which it keeps;
+/// cleared, they are empty.
+#[test]
+fn lanes_appended_twice_are_the_lanes_of_both_runs() {
+    let ps = pairs(300, 11);
+    let (a, b) = ps.split_at(100);
+    let scene = FastScene::new(
+        &Roughness::isotropic(0.2).unwrap(),
+        Model::Physical,
+        None,
+        &[FresnelIndex::new(0.47, 2.4)],
+    );
+    let values = |lanes: &FastPairs| {
+        let (mut out, mut upper) = (vec![0.0f32; ps.len()], vec![0.0f32; ps.len()]);
+        scene.evaluate_lanes(lanes.slice(0..ps.len()), &mut out, &mut upper);
+        (out, upper)
+    };
+    let mut once = FastPairs::default();
+    scene.extend_lanes(&mut once, &ps);
+    let mut twice = FastPairs::default();
+    scene.extend_lanes(&mut twice, a);
+    scene.extend_lanes(&mut twice, b);
+    assert_eq!((twice.len(), twice.is_empty()), (ps.len(), false));
+    assert_eq!(values(&twice), values(&once));
+    twice.clear();
+    assert_eq!((twice.len(), twice.is_empty()), (0, true));
+}
