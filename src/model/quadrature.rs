@@ -444,9 +444,10 @@ mod tests {
         assert!((out[1] - smooth).abs() <= 1e-6 * smooth);
     }
 
-    #[test]
-    fn reports_non_convergence_when_the_budget_runs_out() {
-        let mut out = [0.0];
+    /// ∫₀¹ sin √x / (x + 10⁻⁹) dx at 1e-14 within 3 panels: a budget it
+    /// cannot meet. Adds the value it reached to `out[0]`.
+    fn out_of_budget(out: &mut [f64]) -> QuadratureReport {
+        let mut value = [0.0];
         let rep = integrate(
             plain(|x| vec![x.abs().sqrt().sin() / (x + 1e-9)]),
             0.0,
@@ -454,8 +455,15 @@ mod tests {
             1,
             1e-14,
             3,
-            &mut out,
+            &mut value,
         );
+        out[0] += value[0];
+        rep
+    }
+
+    #[test]
+    fn reports_non_convergence_when_the_budget_runs_out() {
+        let rep = out_of_budget(&mut [0.0]);
         assert!(!rep.converged);
         assert!(rep.estimated_rel_error > 1e-14);
     }
@@ -466,20 +474,7 @@ mod tests {
     fn an_inner_integral_out_of_budget_leaves_the_outer_unconverged() {
         let mut out = [0.0];
         let rep = integrate(
-            |_, outer: &mut [f64]| {
-                let mut inner = [0.0];
-                let rep = integrate(
-                    plain(|y| vec![y.abs().sqrt().sin() / (y + 1e-9)]),
-                    0.0,
-                    1.0,
-                    1,
-                    1e-14,
-                    3,
-                    &mut inner,
-                );
-                outer[0] += inner[0];
-                rep
-            },
+            |_, outer: &mut [f64]| out_of_budget(outer),
             0.0,
             1.0,
             1,
