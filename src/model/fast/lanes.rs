@@ -659,6 +659,7 @@ fn chunk<const D: usize, const W: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::distribution::Roughness;
     use crate::model::fresnel::FresnelIndex;
 
     /// The spectrum of a row is each wavelength's own series to the bit,
@@ -698,5 +699,79 @@ mod tests {
             }
             assert_eq!(lower, want_lower, "{nl} λ");
         }
+    }
+
+    /// β of a lane, by hand: (C₀ + C₁x)·u (bare metal: 72 and 13, u =
+    /// 2⁻²⁴) where the count covers it; ∞ for a half vector within
+    /// MIN_H_Z_EXACT of the horizon even where its exponent is small (the
+    /// grazing mirror pair, H along N: x = 0), and for an exponent past
+    /// exp_neg's clamp on a half vector well above it; 0 below the surface.
+    #[test]
+    fn a_lanes_bound_is_the_count_where_it_covers_and_infinite_elsewhere() {
+        let r = Roughness::isotropic(0.5).unwrap();
+        let lanes = Lanes::new(&LobeSetup::new(&r, crate::model::brdf::Model::Physical, None));
+        let input = |h: [f32; 3]| LobeInput {
+            h_par: h[0],
+            h_perp: h[1],
+            h_z: h[2],
+            cos_light: h[2] / 2.0,
+            cos_view: h[2] / 2.0,
+            transmit: 1.0,
+        };
+        let beta = |h| lane::<true, false>(&lanes, input(h)).2;
+        let u = F32_UNIT;
+        // tan²θ_h = (0.3² + 0.4²)/1² = 0.25, x = 0.25/0.5² = 1.
+        let b = beta([0.3, 0.4, 1.0]) as f64;
+        assert!((b - (72.0 + 13.0) * u).abs() <= 1e-6 * b, "{b:e}");
+        // tan²θ_h = 0.5²/2² = 1/16, x = (1/16)/0.5² = 1/4.
+        let b = beta([0.5, 0.0, 2.0]) as f64;
+        assert!((b - (72.0 + 13.0 / 4.0) * u).abs() <= 1e-6 * b, "{b:e}");
+        assert!(f32::MIN_H_Z_EXACT > 5e-7);
+        assert_eq!(beta([0.0, 0.0, 5e-7]), f32::INFINITY);
+        // tan²θ_h = (3² + 4²)/0.5² = 100, x = 400 > 64.
+        assert!(f32::MAX_EXPONENT < 400.0);
+        assert_eq!(beta([3.0, 4.0, 0.5]), f32::INFINITY);
+        assert_eq!(beta([0.3, 0.4, -0.1]), 0.0);
+    }
+
+    /// The certification of one lane, case by case (fit bound 10⁻⁶, budget
+    /// [`LANE_BUDGET`] = 1.6·10⁻⁵): certified lanes weigh 1 − budget with
+    /// no upper bound (0); the others get an upper bound at or above both
+    /// s·(1 + min(β + ε_F, 1)), computed exactly (in f64), and 10⁻³⁰ (what
+    /// an underflowed lane may hide), infinite where s or the bound is not a
+    /// number.
+    #[test]
+    fn a_lane_is_certified_only_within_the_budget_and_away_from_underflow() {
+        let fit = 1e-6;
+        let limits = Limits::new(fit);
+        let weight = (1.0 - LANE_BUDGET) as f32;
+        let uncertified = |s: f32, beta: f32| {
+            let (w, upper) = limits.certify(s, beta);
+            assert_eq!(w, 0.0, "s = {s:e}, β = {beta:e}");
+            if s.is_finite() && !beta.is_nan() {
+                let bounded = s as f64 * (1.0 + (beta as f64 + fit).min(1.0));
+                assert!(
+                    upper as f64 >= bounded && upper >= SMALLEST_CERTIFIED,
+                    "s = {s:e}, β = {beta:e}: {upper:e}"
+                );
+                let slack = (bounded + SMALLEST_CERTIFIED as f64) * (1.0 + 3e-6);
+                assert!(upper as f64 <= slack, "s = {s:e}, β = {beta:e}: {upper:e}");
+            } else {
+                assert_eq!(upper, f32::INFINITY, "s = {s:e}, β = {beta:e}");
+            }
+        };
+        // β + ε_F = 1.1·10⁻⁵ ≤ budget; a zero by construction (β = 0).
+        assert_eq!(limits.certify(1.0, 1e-5), (weight, 0.0));
+        assert_eq!(limits.certify(3.0e20, 1e-5), (weight, 0.0));
+        assert_eq!(limits.certify(0.0, 0.0), (weight, 0.0));
+        // β alone is within the budget, β + ε_F = 1.65·10⁻⁵ is not.
+        uncertified(1.0, 1.55e-5);
+        uncertified(1.0, f32::INFINITY);
+        // A zero or a value below 10⁻³⁰ from underflow, with β > 0.
+        uncertified(0.0, 1e-6);
+        uncertified(1e-35, 1e-6);
+        uncertified(f32::INFINITY, 1e-6);
+        uncertified(f32::NAN, 1e-6);
+        uncertified(1.0, f32::NAN);
     }
 }
