@@ -709,7 +709,11 @@ mod tests {
     #[test]
     fn a_lanes_bound_is_the_count_where_it_covers_and_infinite_elsewhere() {
         let r = Roughness::isotropic(0.5).unwrap();
-        let lanes = Lanes::new(&LobeSetup::new(&r, crate::model::brdf::Model::Physical, None));
+        let lanes = Lanes::new(&LobeSetup::new(
+            &r,
+            crate::model::brdf::Model::Physical,
+            None,
+        ));
         let input = |h: [f32; 3]| LobeInput {
             h_par: h[0],
             h_perp: h[1],

@@ -3,6 +3,8 @@
 //! source over a disc sample, with their quadrature and the rule that skips
 //! an integral whose source spread is negligible against the lobe.
 
+pub mod ambient;
+
 use super::brdf::{SpectralTerms, Surface};
 use super::distribution::Roughness;
 pub use super::geometry::Geometry;

@@ -1,0 +1,324 @@
+//! A uniform sky (docs/model.md §"Uniform ambient light"): the
+//! directional–hemispherical reflectance of the surface towards a view E,
+//!
+//! ρ(E; λ) = R_s(θ; λ) + ∫_{H²} f(L, E; λ) cos ψ_L dω_L,
+//!
+//! so that a sky of uniform radiance L_a is reflected towards E as L_a ρ(E)
+//! (R_s, the varnish's own mirror reflection, reflects the sky behind the
+//! mirror direction; it is 0 on bare metal).
+//!
+//! The integral is taken in coordinates centred on the mirror direction
+//! R = (−sin θ, 0, cos θ) of E = (sin θ, 0, cos θ), where the lobe is:
+//! L = cos t R + sin t (cos β e₁ + sin β e₂), e₁ = (−cos θ, 0, −sin θ)
+//! towards the horizon, e₂ = (0, 1, 0), dω = sin t dt dβ. The horizon is at
+//! t_h(β) = atan2(cos θ, sin θ cos β), and L_z = r sin(t_h − t) with
+//! r = √(cos²θ + sin²θ cos²β) (no cancellation near the horizon). The polar
+//! angle is mapped logarithmically on the lobe's width w = 2 m_min,
+//! t = w (e^{uℓ} − 1), ℓ = ln(1 + t_h/w), u ∈ [0, 1], so that a lobe of any
+//! width takes a fixed share of the range; h = L + E is formed as
+//! (2 sin θ sin²(t/2) − sin t cos β cos θ, sin t sin β, L_z + cos θ), free of
+//! the cancellation of L + E near the mirror direction.
+
+use super::{integrate_2d, QuadratureLimits};
+use crate::model::brdf::{SpectralTerms, Surface};
+use crate::model::geometry::{sin_cos_polar_deg, Pair};
+use crate::model::quadrature::QuadratureReport;
+use std::f64::consts::PI;
+use std::sync::atomic::AtomicBool;
+
+/// Initial panels over the mapped polar angle u ∈ [0, 1]: the lobe's core
+/// (t ≤ 3w) lies within u ≤ ln 4/ℓ, a tenth of the range or more.
+const POLAR_PANELS: usize = 6;
+/// Initial panels over the azimuth β for isotropic roughness (β ∈ [0, π],
+/// the integrand even in β).
+const AZIMUTH_PANELS: usize = 4;
+
+/// Writes ρ(E; λ) into `out` (one slot per wavelength of `terms`) for the
+/// view at observation `observation_deg` ∈ [0°, 90°] and azimuth 0, the
+/// strokes of `surface.roughness` at their azimuth relative to the view; the
+/// integral converged to `rel_tol` within `limits.max_panels_2d` panels per
+/// dimension, stopping (unconverged) when `cancel` is set.
+pub fn hemispherical_reflectance(
+    observation_deg: f64,
+    surface: &Surface,
+    terms: &SpectralTerms,
+    rel_tol: f64,
+    limits: &QuadratureLimits,
+    cancel: &AtomicBool,
+    out: &mut [f64],
+) -> QuadratureReport {
+    out.iter_mut().for_each(|v| *v = 0.0);
+    let (sin_theta, cos_theta) = sin_cos_polar_deg(observation_deg);
+    let mut report = QuadratureReport {
+        converged: true,
+        ..Default::default()
+    };
+    let roughness = &surface.roughness;
+    let w = (2.0 * roughness.m_min()).clamp(1e-12, 1.0);
+    let integrand = |beta: f64, u: f64, o: &mut [f64]| {
+        let (sin_beta, cos_beta) = beta.sin_cos();
+        let b = sin_theta * cos_beta;
+        let t_h = cos_theta.atan2(b);
+        let l = (t_h / w).ln_1p();
+        let t = w * (u * l).exp_m1();
+        let (sin_t, _) = t.sin_cos();
+        let half = (0.5 * t).sin();
+        let cos_light = (cos_theta.hypot(b) * (t_h - t).sin()).max(0.0);
+        let pair = Pair {
+            h: [
+                2.0 * sin_theta * half * half - sin_t * cos_beta * cos_theta,
+                sin_t * sin_beta,
+                cos_light + cos_theta,
+            ],
+            cos_light,
+            cos_view: cos_theta,
+        };
+        // dω = sin t dt dβ, dt = ℓ (t + w) du; the cosine of the light.
+        let weight = cos_light * sin_t * l * (t + w);
+        if weight > 0.0 {
+            terms.accumulate(&pair, roughness, surface.model, weight, o);
+        }
+    };
+    // Isotropic roughness is symmetric about the plane of E and N: half the
+    // azimuths, twice. Brushed: the whole circle, its panels no wider than
+    // the narrowest lobe seen across it (m_min/m_max of a turn).
+    let (beta0, symmetric_factor, beta_panels) = if roughness.is_isotropic() {
+        (0.0, 2.0, AZIMUTH_PANELS)
+    } else {
+        let ratio = roughness.m_par().max(roughness.m_perp()) / roughness.m_min();
+        let panels = (4.0 * ratio).ceil().min(limits.max_panels_2d as f64) as usize;
+        (-PI, 1.0, panels.max(2 * AZIMUTH_PANELS))
+    };
+    // A view along the horizon sees no lobe (G = 0 there): R_s alone.
+    if cos_theta > 0.0 {
+        report = integrate_2d(
+            integrand,
+            (beta0, PI, beta_panels),
+            (0.0, 1.0, POLAR_PANELS),
+            rel_tol,
+            limits.max_panels_2d,
+            cancel,
+            out,
+        );
+        out.iter_mut().for_each(|v| *v *= symmetric_factor);
+    }
+    if let Some(varnish) = &surface.varnish {
+        for (o, &lambda) in out.iter_mut().zip(&terms.wavelengths_nm) {
+            *o += varnish.specular_reflectance(cos_theta, lambda);
+        }
+    }
+    report
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::brdf::{IndexSamples, Model};
+    use crate::model::distribution::Roughness;
+    use crate::model::fresnel::{fresnel, FresnelIndex};
+    use crate::model::geometry::Direction;
+    use crate::model::overlay::Overlay;
+    use crate::model::print::{Ink, InkLayer, Print};
+    use crate::model::varnish::{Varnish, VarnishIndex};
+
+    const GOLD: (f64, f64) = (0.47, 2.4);
+
+    fn metal(n_v: Option<f64>) -> SpectralTerms {
+        let varnish = n_v.map(|n| Varnish::new(VarnishIndex::Constant(n)).unwrap());
+        SpectralTerms::new(
+            &IndexSamples::new(vec![550.0], vec![GOLD.0], vec![GOLD.1]).unwrap(),
+            varnish.as_ref(),
+        )
+    }
+
+    fn surface(roughness: Roughness, n_v: Option<f64>) -> Surface {
+        Surface {
+            roughness,
+            varnish: n_v.map(|n| Varnish::new(VarnishIndex::Constant(n)).unwrap()),
+            model: Model::Physical,
+        }
+    }
+
+    /// ρ at one wavelength, asserting that the integral converged.
+    fn rho(theta: f64, surface: &Surface, terms: &SpectralTerms, tol: f64) -> f64 {
+        let mut out = [0.0];
+        let never = AtomicBool::new(false);
+        let report = hemispherical_reflectance(
+            theta,
+            surface,
+            terms,
+            tol,
+            &QuadratureLimits::default(),
+            &never,
+            &mut out,
+        );
+        assert!(report.converged, "θ = {theta}: {report:?}");
+        out[0]
+    }
+
+    /// An opaque white ink of albedo ρ everywhere over `terms`' metal.
+    fn white_over(terms: SpectralTerms, albedo: f64, n_v: f64) -> SpectralTerms {
+        let print = Print::new(vec![Ink {
+            name: "white".into(),
+            coverage: 1.0,
+            layer: InkLayer::Opaque(vec![albedo]),
+        }])
+        .unwrap();
+        terms.with_overlay(Overlay::new(&[n_v], None, Some(&print)))
+    }
+
+    /// A Lambertian f = ρ/π reflects ∫ ρ/π cos ψ dω = ρ of a uniform sky,
+    /// at every view.
+    #[test]
+    fn a_bare_white_reflects_its_albedo_of_the_sky() {
+        let s = surface(Roughness::isotropic(0.05).unwrap(), None);
+        let terms = white_over(metal(None), 0.8, 1.0);
+        for theta in [0.0, 30.0, 60.0, 85.0, 89.9] {
+            let r = rho(theta, &s, &terms, 1e-6);
+            assert!((r - 0.8).abs() <= 1e-6 * 0.8, "θ = {theta}: {r}");
+        }
+    }
+
+    /// Under a varnish, a white of albedo 1 sends back all of the sky: what
+    /// the varnish reflects (R_s(θ)) plus what enters, is scattered and
+    /// leaves, (1 − R_s(θ)) (1 − r_e)/(n_v² (1 − r_i)) with
+    /// 1 − r_e = n_v² (1 − r_i) (the Stokes relations integrated over the
+    /// hemisphere): 1. With albedo ρ < 1 the same terms give
+    /// R_s + (1 − R_s) ρ (1 − r_i)/(1 − ρ r_i), with r_i = 0.596 for 1.5.
+    #[test]
+    fn a_varnished_white_of_albedo_one_reflects_the_whole_sky() {
+        let s = surface(Roughness::isotropic(0.05).unwrap(), Some(1.5));
+        let terms = white_over(metal(Some(1.5)), 1.0, 1.5);
+        for theta in [0.0, 45.0, 80.0, 89.0] {
+            let r = rho(theta, &s, &terms, 1e-6);
+            assert!((r - 1.0).abs() <= 2e-5, "θ = {theta}: {r}");
+        }
+        // ρ = 1/2 at normal view: R_s(0) = 0.04, r_i from its own integral
+        // ∫₀¹ R_i(μ) 2μ dμ, summed here by the midpoint rule.
+        let n = 1.5f64;
+        let r_i: f64 = (0..200_000)
+            .map(|k| {
+                let mu = (k as f64 + 0.5) / 200_000.0;
+                let sin2 = n * n * (1.0 - mu * mu);
+                let r = if sin2 >= 1.0 {
+                    1.0
+                } else {
+                    let c = (1.0 - sin2).sqrt();
+                    let rs = ((n * mu - c) / (n * mu + c)).powi(2);
+                    let rp = ((n * c - mu) / (n * c + mu)).powi(2);
+                    0.5 * (rs + rp)
+                };
+                r * 2.0 * mu / 200_000.0
+            })
+            .sum();
+        assert!((r_i - 0.596).abs() < 1e-3, "{r_i}");
+        let half = white_over(metal(Some(1.5)), 0.5, 1.5);
+        let want = 0.04 + 0.96 * 0.5 * (1.0 - r_i) / (1.0 - 0.5 * r_i);
+        let r = rho(0.0, &s, &half, 1e-6);
+        assert!((r - want).abs() <= 1e-5, "{r} {want}");
+    }
+
+    /// As m → 0 the lobe becomes the metal's mirror: ρ → F(θ), the loss to
+    /// shadowing shrinking with m.
+    #[test]
+    fn a_smooth_metal_reflects_the_sky_as_its_mirror() {
+        let index = FresnelIndex::new(GOLD.0, GOLD.1);
+        for theta in [0.0, 40.0, 70.0] {
+            let f = fresnel(sin_cos_polar_deg(theta).1, index);
+            let mut last = f64::INFINITY;
+            for m in [1e-2, 1e-3, 1e-4] {
+                let s = surface(Roughness::isotropic(m).unwrap(), None);
+                let r = rho(theta, &s, &metal(None), 1e-5);
+                let gap = (r - f).abs() / f;
+                assert!(
+                    gap <= 3.0 * m && gap < last,
+                    "θ = {theta}, m = {m}: {r} vs F {f}"
+                );
+                last = gap;
+            }
+        }
+    }
+
+    /// The same integral summed independently: the midpoint rule over the
+    /// light's own polar angle and azimuth, ∫∫ f cos ψ sin ψ dψ dΦ, for lobes
+    /// wide enough that 600 × 1200 cells resolve them.
+    #[test]
+    fn the_mirror_centred_integral_is_the_plain_hemisphere_sum() {
+        let cases = [
+            (Roughness::isotropic(0.3).unwrap(), None, 50.0),
+            (Roughness::anisotropic(0.15, 0.4, 30.0).unwrap(), None, 50.0),
+            (
+                Roughness::anisotropic(0.4, 0.2, -70.0).unwrap(),
+                Some(1.5),
+                20.0,
+            ),
+        ];
+        for (roughness, n_v, theta) in cases {
+            let s = surface(roughness, n_v);
+            let terms = metal(n_v);
+            let view = Direction::from_polar_deg(theta, 0.0);
+            let (np, na) = (600, 1200);
+            let mut sum = [0.0];
+            for i in 0..np {
+                let psi = (i as f64 + 0.5) / np as f64 * PI / 2.0;
+                for j in 0..na {
+                    let phi = (j as f64 + 0.5) / na as f64 * 2.0 * PI;
+                    let light = Direction::from_vector([
+                        psi.sin() * phi.cos(),
+                        psi.sin() * phi.sin(),
+                        psi.cos(),
+                    ]);
+                    let cell = (PI / 2.0 / np as f64) * (2.0 * PI / na as f64);
+                    let weight = psi.cos() * psi.sin() * cell;
+                    let pair = Pair::from_directions(light, view);
+                    terms.accumulate(&pair, &roughness, Model::Physical, weight, &mut sum);
+                }
+            }
+            let specular = n_v.map_or(0.0, |_| {
+                s.varnish
+                    .unwrap()
+                    .specular_reflectance(sin_cos_polar_deg(theta).1, 550.0)
+            });
+            let r = rho(theta, &s, &terms, 1e-7);
+            let want = sum[0] + specular;
+            assert!(
+                (r - want).abs() <= 2e-5 * want,
+                "{roughness:?} θ {theta}: {r} vs {want}"
+            );
+        }
+    }
+
+    /// Brushed strokes are an axis: the reflectance is the same with the
+    /// strokes mirrored in the view's plane (σ → −σ) or turned by 180°.
+    #[test]
+    fn the_reflectance_is_even_in_the_stroke_azimuth_and_of_period_180() {
+        let terms = metal(None);
+        let at = |sigma: f64| {
+            let s = surface(Roughness::anisotropic(0.05, 0.3, sigma).unwrap(), None);
+            rho(60.0, &s, &terms, 1e-7)
+        };
+        let base = at(35.0);
+        for other in [at(-35.0), at(215.0), at(-145.0)] {
+            assert!((other - base).abs() <= 1e-6 * base, "{base} {other}");
+        }
+        // Along the view's plane or across it: not the same.
+        assert!((at(0.0) - at(90.0)).abs() > 1e-3 * base);
+    }
+
+    /// For any roughness and view the physical lobe returns at most what
+    /// arrives (F ≤ 1, V-cavity G ≤ 1): ρ ≤ 1; and a grazing view sees R_s
+    /// alone.
+    #[test]
+    fn the_lobe_reflects_at_most_the_whole_sky() {
+        let terms = metal(None);
+        for m in [0.02, 0.3, 1.0, 3.0] {
+            for theta in [0.0, 60.0, 89.0, 90.0] {
+                let s = surface(Roughness::isotropic(m).unwrap(), None);
+                let r = rho(theta, &s, &terms, 1e-6);
+                assert!((0.0..=1.0 + 1e-6).contains(&r), "m {m}, θ {theta}: {r}");
+            }
+        }
+        let s = surface(Roughness::isotropic(0.1).unwrap(), Some(1.5));
+        assert_eq!(rho(90.0, &s, &metal(Some(1.5)), 1e-6), 1.0);
+    }
+}
