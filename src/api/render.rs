@@ -22,7 +22,8 @@ use crate::render::object::Object;
 use crate::render::tone::{ColorSpace, Display, ToneMap};
 use crate::render::vector::{normalize, V3};
 use crate::render::{
-    Artwork, Cancelled, CoverageMap, LightKind, RenderJob, RenderLight, RenderPlan,
+    ambient::Ambient, Artwork, Cancelled, CoverageMap, LightKind, RenderJob, RenderLight,
+    RenderPlan,
 };
 use crate::spectral::{arange, Database};
 
@@ -270,6 +271,23 @@ fn parse_camera(obj: &Obj) -> Result<Camera, ApiError> {
     .map_err(|e| ApiError::invalid("camera", e.to_string()))
 }
 
+/// `ambient`: `{"radiance": L_a ≥ 0, "illuminant": ...}`; `None` for no sky
+/// (radiance 0).
+fn parse_ambient(v: &Value) -> Result<Option<(f64, Illuminant)>, ApiError> {
+    let a = Obj::new(v, "ambient")?;
+    a.only(&["radiance", "illuminant"])?;
+    const WHAT: &str = "the sky's uniform radiance, 0 to 1e9 (1/π lights a white Lambertian surface as a light of irradiance 1 facing it does)";
+    let radiance = match a.opt_number("radiance", WHAT)? {
+        Some(r) => super::json::in_range(r, 0.0, 1e9, &a.field("radiance"), WHAT)?,
+        None => 0.0,
+    };
+    let illuminant = parse_illuminant(a.get("illuminant")).map_err(|mut e| {
+        e.field = e.field.map(|f| format!("ambient.{f}"));
+        e
+    })?;
+    Ok((radiance > 0.0).then_some((radiance, illuminant)))
+}
+
 fn parse_lights(v: &Value) -> Result<Vec<(LightKind, Illuminant)>, ApiError> {
     let list = v
         .as_array()
@@ -508,19 +526,10 @@ pub fn parse_render(
             "a render's lights are `lights` (directional, with an angular size, or point); the scene's `light` is for /v1/brdf and /v1/color",
         ));
     }
-    if let Some(ambient) = obj.get("ambient") {
-        let a = Obj::new(ambient, "ambient")?;
-        a.only(&["radiance", "illuminant"])?;
-        if a.opt_number("radiance", "the ambient radiance")?
-            .unwrap_or(0.0)
-            != 0.0
-        {
-            return Err(ApiError::invalid(
-                "ambient.radiance",
-                "a uniform ambient radiance is not supported yet: it must be 0 (add a large, weak directional light instead)",
-            ));
-        }
-    }
+    let sky = match obj.get("ambient") {
+        Some(v) => parse_ambient(v)?,
+        None => None,
+    };
     let object =
         parse_object(&obj.object("object", "the object: a plate, a cylinder or a sphere")?)?;
     let camera = parse_camera(&obj.object(
@@ -536,7 +545,9 @@ pub fn parse_render(
     // One grid for every light: the finest of their default colour grids.
     let step = lights
         .iter()
-        .map(|(_, i)| default_color_grid(i, Method::Integrate).2)
+        .map(|(_, i)| i)
+        .chain(sky.as_ref().map(|(_, i)| i))
+        .map(|i| default_color_grid(i, Method::Integrate).2)
         .fold(f64::INFINITY, f64::min);
     let wavelengths = arange(380.0, 780.0, step);
     let stroke_azimuth_deg = scene.surface.roughness.stroke_azimuth_deg();
@@ -586,6 +597,22 @@ pub fn parse_render(
         .get("artwork")
         .map(|v| parse_artwork(v, &scene.coating.ink_names()))
         .transpose()?;
+    if artwork.is_some() && sky.is_some() {
+        return Err(ApiError::invalid(
+            "ambient.radiance",
+            "a sky over an artwork's coverage maps is not supported: give the ambient radiance 0, or print the inks at their own coverages without an artwork",
+        ));
+    }
+    let ambient = match sky {
+        Some((radiance, illuminant)) => Some(Ambient {
+            radiance,
+            weights: Arc::new(
+                integrate_weights(&wavelengths, &illuminant, observer)
+                    .map_err(|e| ApiError::invalid("ambient.illuminant", e.to_string()))?,
+            ),
+        }),
+        None => None,
+    };
     let job = RenderJob {
         precision: scene.precision,
         artwork,
@@ -595,6 +622,7 @@ pub fn parse_render(
         stroke_azimuth_deg,
         terms,
         lights: render_lights,
+        ambient,
         tolerance: scene.tolerance,
         limits: limits.quadrature,
         geometry_aov: answer == Answer::Geometry,

@@ -15,6 +15,7 @@
 //! Y = 100. Samples that share a geometry to the bit share one evaluation:
 //! an orthographic plate under a directional light is one.
 
+pub mod ambient;
 pub mod camera;
 pub mod frame;
 pub mod object;
@@ -40,6 +41,7 @@ use crate::model::{
     Surface, Weighting,
 };
 use crate::parallel::Executor;
+use ambient::{Ambient, AmbientPlan, AmbientTable};
 use camera::Camera;
 use frame::{frame_angles, model_angles, ModelAngles};
 use object::Object;
@@ -136,6 +138,8 @@ pub struct RenderJob {
     pub terms: Arc<SpectralTerms>,
     /// The lights, at least one.
     pub lights: Vec<RenderLight>,
+    /// A uniform sky over the scene, if any (not with an artwork).
+    pub ambient: Option<Ambient>,
     /// Relative tolerance of the extended lights' integrals.
     pub tolerance: f64,
     /// Their quadrature budget.
@@ -182,6 +186,9 @@ pub struct RenderPlan {
     /// Why `fast` was asked for and (some of) the render evaluated exactly.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub precision_note: Option<&'static str>,
+    /// With a sky: its table ([`ambient`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ambient: Option<AmbientPlan>,
     /// With `fast`: its promise and what it recomputed exactly.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub fast: Option<FastPlan>,
@@ -238,9 +245,14 @@ impl std::hash::Hash for Key {
 /// The coverage maps' levels at a point, one per ink of the print.
 type Levels = [u16; crate::model::print::MAX_INKS];
 
-/// A row's (pixel, geometry, weight) records and its samples that hit, per
-/// pixel.
-type KeyedRow = (Vec<(usize, Key, f64)>, Vec<usize>);
+/// A row's (pixel, geometry, weight) records, its samples that hit, per
+/// pixel, and the sky's XYZ at each of them that sees it, with its pixel.
+type KeyedRow = (Vec<(usize, Key, f64)>, Vec<usize>, Vec<(usize, [f64; 3])>);
+
+/// Called with (pixel, [θ, Δ]) for each sample that sees the sky's
+/// reflection: the view's angle from the normal and the strokes' azimuth
+/// from the view's, degrees.
+type SkyView<'a> = &'a mut dyn FnMut(usize, [f64; 2]);
 
 /// Rows per tile: the samples of a tile are keyed, their new geometries
 /// evaluated, then accumulated, so that memory follows the tile, not the
@@ -477,6 +489,17 @@ impl RenderJob {
             plan.precision_note =
                 Some("the lights with an angular size are integrated exactly; the others' geometries go through the fast path");
         }
+        let sky = match &self.ambient {
+            Some(ambient) => Some(AmbientTable::new(
+                ambient,
+                &self.surface,
+                &self.terms,
+                self.tolerance,
+                &self.limits,
+                cancel,
+            )?),
+            None => None,
+        };
         let mut recomputed = 0;
         let mut spectra = Vec::new();
         let nl = self.terms.len();
@@ -491,15 +514,26 @@ impl RenderJob {
                 .into_par_iter()
                 .map(|y| {
                     let mut records = Vec::new();
-                    let hits = self.key_row(y, &offsets, |record| records.push(record));
-                    (records, hits)
+                    let mut seen = Vec::new();
+                    let hits = match &sky {
+                        Some(table) => self.key_row(
+                            y,
+                            &offsets,
+                            |record| records.push(record),
+                            Some(&mut |pixel, [theta, delta]| {
+                                seen.push((pixel, table.xyz(theta, delta)))
+                            }),
+                        ),
+                        None => self.key_row(y, &offsets, |record| records.push(record), None),
+                    };
+                    (records, hits, seen)
                 })
                 .collect();
             // Each record's slot; the tile's geometries not evaluated yet
             // get the next ones, in order.
             let mut fresh: Vec<Key> = Vec::new();
             let mut record_slots: Vec<u32> = Vec::new();
-            for (records, hits) in &keyed {
+            for (records, hits, _) in &keyed {
                 plan.hits += hits.iter().sum::<usize>();
                 plan.lit_samples += records.len();
                 for (_, key, _) in records {
@@ -567,11 +601,16 @@ impl RenderJob {
             plan.evaluations += fresh.len();
             values.extend(fresh_values);
             let mut slot = record_slots.iter();
-            for (records, _) in &keyed {
+            for (records, _, seen) in &keyed {
                 for ((pixel, _, weight), &s) in records.iter().zip(&mut slot) {
                     let v = values[s as usize];
                     for k in 0..3 {
                         xyz[pixel * 3 + k] += weight * v[k];
+                    }
+                }
+                for (pixel, v) in seen {
+                    for k in 0..3 {
+                        xyz[pixel * 3 + k] += v[k] / spp as f64;
                     }
                 }
             }
@@ -585,7 +624,7 @@ impl RenderJob {
                 terms.clear();
             }
             // Coverage and the geometry AOV, per pixel.
-            for (y, (_, hits)) in rows.zip(&keyed) {
+            for (y, (_, hits, _)) in rows.zip(&keyed) {
                 for (x, &hit) in hits.iter().enumerate() {
                     let p = y * w + x;
                     coverage[p] = hit as f64 / spp as f64;
@@ -607,6 +646,7 @@ impl RenderJob {
             plan.fast = Some(FastPlan::of(scene, recomputed));
         }
         plan.shared_geometries = plan.lit_samples - plan.evaluations;
+        plan.ambient = sky.map(|table| table.plan);
         plan.coverage_combinations = self.artwork.as_ref().map(|_| combinations);
         plan.compute_ms = started.elapsed().as_secs_f64() * 1e3;
         Ok(RenderOutput {
@@ -619,13 +659,15 @@ impl RenderJob {
 
     /// Calls `f((pixel, geometry, weight))` for every lit and seen (sample,
     /// light) of row `y`, the weight being irradiance · cos ψ over the
-    /// samples per pixel; returns how many samples of each pixel of the row
-    /// met the object.
+    /// samples per pixel, and `sky` for every sample that sees the surface
+    /// from above; returns how many samples of each pixel of the row met
+    /// the object.
     fn key_row(
         &self,
         y: usize,
         offsets: &[[f64; 2]],
         mut f: impl FnMut((usize, Key, f64)),
+        mut sky: Option<SkyView>,
     ) -> Vec<usize> {
         let w = self.camera.width;
         let spp = offsets.len() as f64;
@@ -639,6 +681,22 @@ impl RenderJob {
                 };
                 *hits += 1;
                 let view = scale(direction, -1.0);
+                if let Some(sky) = sky.as_mut() {
+                    let cos_view = dot(view, hit.normal);
+                    if cos_view > 0.0 {
+                        // With the view's mirror image as the light, the
+                        // model's x̂ is the view's azimuth: σ is Δ.
+                        let mirror = sub(scale(hit.normal, 2.0 * cos_view), view);
+                        let a = frame_angles(
+                            hit.normal,
+                            hit.tangent,
+                            mirror,
+                            view,
+                            self.stroke_azimuth_deg,
+                        );
+                        sky(y * w + x, [a.observation_deg, a.stroke_azimuth_deg]);
+                    }
+                }
                 let mut levels: Levels = [0; crate::model::print::MAX_INKS];
                 if let Some(artwork) = &self.artwork {
                     let uv = self.object.surface_uv(&hit);
@@ -685,9 +743,14 @@ impl RenderJob {
             .into_par_iter()
             .fold(foldhash::HashSet::<Key>::default, |mut set, y| {
                 if !cancel.load(Ordering::Relaxed) {
-                    self.key_row(y, &offsets, |(_, key, _)| {
-                        set.insert(key);
-                    });
+                    self.key_row(
+                        y,
+                        &offsets,
+                        |(_, key, _)| {
+                            set.insert(key);
+                        },
+                        None,
+                    );
                 }
                 set
             })

@@ -730,10 +730,10 @@ mod tests {
         // tan²θ_h = 0.5²/2² = 1/16, x = (1/16)/0.5² = 1/4.
         let b = beta([0.5, 0.0, 2.0]) as f64;
         assert!((b - (72.0 + 13.0 / 4.0) * u).abs() <= 1e-6 * b, "{b:e}");
-        assert!(f32::MIN_H_Z_EXACT > 5e-7);
+        const { assert!(f32::MIN_H_Z_EXACT > 5e-7) };
         assert_eq!(beta([0.0, 0.0, 5e-7]), f32::INFINITY);
         // tan²θ_h = (3² + 4²)/0.5² = 100, x = 400 > 64.
-        assert!(f32::MAX_EXPONENT < 400.0);
+        const { assert!(f32::MAX_EXPONENT < 400.0) };
         assert_eq!(beta([3.0, 4.0, 0.5]), f32::INFINITY);
         assert_eq!(beta([0.3, 0.4, -0.1]), 0.0);
     }

@@ -33,6 +33,11 @@ const POLAR_PANELS: usize = 6;
 /// the integrand even in β).
 const AZIMUTH_PANELS: usize = 4;
 
+/// Views closer to the horizon are taken at it: ρ there is within 10⁻⁶ of
+/// its limit (gold under m = 0.05 moves by 4·10⁻⁷ from 89.99999° to
+/// 89.999999°).
+const HORIZON_DEG: f64 = 90.0 - 1e-6;
+
 /// Writes ρ(E; λ) into `out` (one slot per wavelength of `terms`) for the
 /// view at observation `observation_deg` ∈ [0°, 90°] and azimuth 0, the
 /// strokes of `surface.roughness` at their azimuth relative to the view; the
@@ -48,11 +53,10 @@ pub fn hemispherical_reflectance(
     out: &mut [f64],
 ) -> QuadratureReport {
     out.iter_mut().for_each(|v| *v = 0.0);
+    // At the horizon itself, the limit from above (a view exactly along it
+    // has cos θ = 0, where the lobe's 1/cos θ and G's cos θ meet).
+    let observation_deg = observation_deg.min(HORIZON_DEG);
     let (sin_theta, cos_theta) = sin_cos_polar_deg(observation_deg);
-    let mut report = QuadratureReport {
-        converged: true,
-        ..Default::default()
-    };
     let roughness = &surface.roughness;
     let w = (2.0 * roughness.m_min()).clamp(1e-12, 1.0);
     let integrand = |beta: f64, u: f64, o: &mut [f64]| {
@@ -80,18 +84,18 @@ pub fn hemispherical_reflectance(
         }
     };
     // Isotropic roughness is symmetric about the plane of E and N: half the
-    // azimuths, twice. Brushed: the whole circle, its panels no wider than
-    // the narrowest lobe seen across it (m_min/m_max of a turn).
+    // azimuths, twice. Brushed: the whole circle, in as many panels as the
+    // lobe is elongated (its azimuthal width is about m_min/m_max radians;
+    // 15 points a panel then see it, and the adaptivity resolves it).
     let (beta0, symmetric_factor, beta_panels) = if roughness.is_isotropic() {
         (0.0, 2.0, AZIMUTH_PANELS)
     } else {
         let ratio = roughness.m_par().max(roughness.m_perp()) / roughness.m_min();
-        let panels = (4.0 * ratio).ceil().min(limits.max_panels_2d as f64) as usize;
+        let panels = ratio.ceil().min(limits.max_panels_2d as f64) as usize;
         (-PI, 1.0, panels.max(2 * AZIMUTH_PANELS))
     };
-    // A view along the horizon sees no lobe (G = 0 there): R_s alone.
-    if cos_theta > 0.0 {
-        report = integrate_2d(
+    let report = {
+        let report = integrate_2d(
             integrand,
             (beta0, PI, beta_panels),
             (0.0, 1.0, POLAR_PANELS),
@@ -101,7 +105,8 @@ pub fn hemispherical_reflectance(
             out,
         );
         out.iter_mut().for_each(|v| *v *= symmetric_factor);
-    }
+        report
+    };
     if let Some(varnish) = &surface.varnish {
         for (o, &lambda) in out.iter_mut().zip(&terms.wavelengths_nm) {
             *o += varnish.specular_reflectance(cos_theta, lambda);
@@ -306,8 +311,9 @@ mod tests {
     }
 
     /// For any roughness and view the physical lobe returns at most what
-    /// arrives (F ≤ 1, V-cavity G ≤ 1): ρ ≤ 1; and a grazing view sees R_s
-    /// alone.
+    /// arrives (F ≤ 1, V-cavity G ≤ 1): ρ ≤ 1; a view along the horizon
+    /// is the limit of views above it, and under a varnish all mirror
+    /// (R_s → 1).
     #[test]
     fn the_lobe_reflects_at_most_the_whole_sky() {
         let terms = metal(None);
@@ -318,7 +324,11 @@ mod tests {
                 assert!((0.0..=1.0 + 1e-6).contains(&r), "m {m}, θ {theta}: {r}");
             }
         }
+        let s = surface(Roughness::isotropic(0.05).unwrap(), None);
+        let (at, near) = (rho(90.0, &s, &terms, 1e-6), rho(89.9999, &s, &terms, 1e-6));
+        assert!(at > 0.9 && (at - near).abs() < 1e-4, "{at} {near}");
         let s = surface(Roughness::isotropic(0.1).unwrap(), Some(1.5));
-        assert_eq!(rho(90.0, &s, &metal(Some(1.5)), 1e-6), 1.0);
+        let r = rho(90.0, &s, &metal(Some(1.5)), 1e-6);
+        assert!((r - 1.0).abs() < 1e-6, "{r}");
     }
 }

@@ -1,0 +1,565 @@
+//! A render's uniform sky: the XYZ it reflects towards each view direction,
+//! tabulated once per render and interpolated per sample.
+//!
+//! A sky of radiance L_a is reflected towards E as L_a ρ(E; λ)
+//! ([`crate::model::light::ambient`]), which in the render's scale (a white
+//! Lambertian surface facing irradiance 1 has Y = 100, so a sky of
+//! radiance 1/π, irradiance 1, gives it Y = 100) is
+//! XYZ(E) = π L_a Σ_λ w_λ ρ(E; λ).
+//!
+//! ρ depends on the view's angle θ from the normal and, for brushed
+//! roughness, on the strokes' azimuth Δ relative to the view's azimuth,
+//! through cos 2Δ only (the strokes are an axis: ρ is even in Δ and of
+//! period 180°). The table holds XYZ at
+//! * Δ: the Chebyshev–Lobatto points of cos 2Δ ∈ [−1, 1], K + 1 of them (one
+//!   for isotropic roughness), K doubled from 2 until the interpolant of
+//!   degree K meets the values at the new points at three probe views;
+//! * θ: pieces of [0°, 90°], each holding the values at five equally spaced
+//!   nodes (a quartic through them), halved until the quartic of a piece
+//!   predicts the values midway between its nodes, which become the nodes of
+//!   its halves.
+//!
+//! Each integral is converged to an eighth of the request's tolerance, and
+//! both tests hold the interpolation to half of it, relative to the table's
+//! largest value (the integrals' own errors must stay below what the tests
+//! look for, or they would refine on noise); the plan says how many
+//! integrals that took.
+
+use std::f64::consts::PI;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use rayon::prelude::*;
+
+use super::Cancelled;
+use crate::color::tristimulus::TristimulusWeights;
+use crate::model::light::ambient::hemispherical_reflectance;
+use crate::model::{QuadratureLimits, Roughness, SpectralTerms, Surface};
+
+/// A uniform sky over the scene.
+#[derive(Debug, Clone)]
+pub struct Ambient {
+    /// Its radiance, in the lights' irradiance units per steradian.
+    pub radiance: f64,
+    /// Its illuminant's tristimulus weights on the render's wavelengths
+    /// (white Y = 100).
+    pub weights: Arc<TristimulusWeights>,
+}
+
+/// What the sky's table took, for the render's plan.
+#[derive(Debug, Clone, Default, serde::Serialize, PartialEq)]
+pub struct AmbientPlan {
+    /// The sky's radiance.
+    pub radiance: f64,
+    /// Views tabulated from the normal to the horizon.
+    pub view_nodes: usize,
+    /// Stroke azimuths tabulated per view (1 for isotropic roughness).
+    pub stroke_nodes: usize,
+    /// Hemisphere integrals computed (the table's and the probes').
+    pub integrals: usize,
+    /// BRDF evaluations they took.
+    pub evaluations: usize,
+    /// Whether every integral met the tolerance and every piece its test.
+    pub converged: bool,
+    /// The tolerance the table meets, relative to its largest value (the
+    /// request's: an eighth of it for each integral, half for the
+    /// interpolation).
+    pub tolerance: f64,
+}
+
+/// Most stroke-azimuth intervals K.
+const MAX_STROKE_INTERVALS: usize = 32;
+/// Narrowest piece of the view angle, degrees.
+const MIN_PIECE_DEG: f64 = 1.0 / 64.0;
+/// Views at which the stroke azimuths' resolution is chosen.
+const PROBE_VIEWS_DEG: [f64; 3] = [30.0, 60.0, 80.0];
+
+/// The table: XYZ at `theta.len()` views × `strokes` stroke azimuths,
+/// view-major.
+#[derive(Debug, Clone)]
+pub struct AmbientTable {
+    /// View nodes, ascending; piece i is nodes 2i, 2i + 1 (its middle),
+    /// 2i + 2.
+    theta: Vec<f64>,
+    /// K + 1.
+    strokes: usize,
+    values: Vec<[f64; 3]>,
+    /// What it took.
+    pub plan: AmbientPlan,
+}
+
+/// Computes XYZ at (θ, Δ) and counts the work.
+struct Integrals<'a> {
+    ambient: &'a Ambient,
+    surface: Surface,
+    terms: &'a SpectralTerms,
+    tolerance: f64,
+    limits: QuadratureLimits,
+    cancel: &'a AtomicBool,
+}
+
+impl Integrals<'_> {
+    /// XYZ towards the view at θ with the strokes at Δ from its azimuth
+    /// (degrees), with the evaluations and whether the integral converged.
+    fn xyz(&self, theta: f64, delta: f64) -> ([f64; 3], usize, bool) {
+        let r = self.surface.roughness;
+        let surface = Surface {
+            roughness: Roughness::anisotropic(r.m_par(), r.m_perp(), delta).unwrap_or(r),
+            ..self.surface
+        };
+        let mut rho = vec![0.0; self.terms.len()];
+        let report = hemispherical_reflectance(
+            theta,
+            &surface,
+            self.terms,
+            self.tolerance,
+            &self.limits,
+            self.cancel,
+            &mut rho,
+        );
+        let scale = PI * self.ambient.radiance;
+        rho.iter_mut().for_each(|v| *v *= scale);
+        (
+            self.ambient.weights.xyz(&rho),
+            report.evaluations,
+            report.converged,
+        )
+    }
+
+    /// XYZ at every (θ, Δ) of `thetas` × `deltas`, view-major, in parallel;
+    /// adds to the plan's counts.
+    fn grid(
+        &self,
+        thetas: &[f64],
+        deltas: &[f64],
+        plan: &mut AmbientPlan,
+    ) -> Result<Vec<[f64; 3]>, Cancelled> {
+        let cells: Vec<(f64, f64)> = thetas
+            .iter()
+            .flat_map(|&t| deltas.iter().map(move |&d| (t, d)))
+            .collect();
+        let out: Vec<([f64; 3], usize, bool)> =
+            cells.par_iter().map(|&(t, d)| self.xyz(t, d)).collect();
+        if self.cancel.load(Ordering::Relaxed) {
+            return Err(Cancelled);
+        }
+        plan.integrals += out.len();
+        for (_, evaluations, converged) in &out {
+            plan.evaluations += evaluations;
+            plan.converged &= converged;
+        }
+        Ok(out.into_iter().map(|(v, _, _)| v).collect())
+    }
+}
+
+/// The stroke azimuths Δ_j = (jπ/K)/2 (degrees) whose cos 2Δ are the
+/// Chebyshev–Lobatto points cos(jπ/K), j = 0 … K.
+fn stroke_nodes_deg(k: usize) -> Vec<f64> {
+    if k == 0 {
+        return vec![0.0];
+    }
+    (0..=k).map(|j| 90.0 * j as f64 / k as f64).collect()
+}
+
+/// The interpolant through `values` at the Chebyshev–Lobatto points of
+/// degree `values.len() − 1`, at y ∈ [−1, 1] (the barycentric formula of
+/// the second kind, weights (−1)^j halved at the ends).
+fn chebyshev_lobatto(values: &[[f64; 3]], y: f64) -> [f64; 3] {
+    let k = values.len() - 1;
+    if k == 0 {
+        return values[0];
+    }
+    let (mut num, mut den) = ([0.0; 3], 0.0);
+    for (j, v) in values.iter().enumerate() {
+        let node = (PI * j as f64 / k as f64).cos();
+        let d = y - node;
+        if d == 0.0 {
+            return *v;
+        }
+        let sign = if j % 2 == 0 { 1.0 } else { -1.0 };
+        let w = sign * if j == 0 || j == k { 0.5 } else { 1.0 } / d;
+        for c in 0..3 {
+            num[c] += w * v[c];
+        }
+        den += w;
+    }
+    num.map(|n| n / den)
+}
+
+/// Nodes of a piece of the view angle.
+const NODES_PER_PIECE: usize = 5;
+
+/// The quartic through the values `v` at s = 0, ¼, ½, ¾, 1, at s (Lagrange).
+fn quartic(v: [f64; NODES_PER_PIECE], s: f64) -> f64 {
+    let mut sum = 0.0;
+    for (i, vi) in v.iter().enumerate() {
+        let si = i as f64 / 4.0;
+        let mut l = 1.0;
+        for j in 0..NODES_PER_PIECE {
+            if j != i {
+                let sj = j as f64 / 4.0;
+                l *= (s - sj) / (si - sj);
+            }
+        }
+        sum += l * vi;
+    }
+    sum
+}
+
+/// Largest difference between `got` and `want`, component by component.
+fn largest_gap(got: &[[f64; 3]], want: &[[f64; 3]]) -> f64 {
+    got.iter()
+        .zip(want)
+        .flat_map(|(g, w)| (0..3).map(move |c| (g[c] - w[c]).abs()))
+        .fold(0.0, f64::max)
+}
+
+/// Largest component of `values`.
+fn largest(values: &[[f64; 3]]) -> f64 {
+    values
+        .iter()
+        .flat_map(|v| v.iter().map(|c| c.abs()))
+        .fold(0.0, f64::max)
+}
+
+/// A piece of the view angle being refined: its five equally spaced nodes,
+/// with the values there.
+struct Piece {
+    theta: [f64; NODES_PER_PIECE],
+    values: [Vec<[f64; 3]>; NODES_PER_PIECE],
+}
+
+impl AmbientTable {
+    /// Tabulates the sky `ambient` over `surface` with `terms`, each
+    /// integral and the interpolation to `tolerance`; `Err(Cancelled)` as
+    /// soon as `cancel` is set.
+    pub fn new(
+        ambient: &Ambient,
+        surface: &Surface,
+        terms: &SpectralTerms,
+        tolerance: f64,
+        limits: &QuadratureLimits,
+        cancel: &AtomicBool,
+    ) -> Result<Self, Cancelled> {
+        let integrals = Integrals {
+            ambient,
+            surface: *surface,
+            terms,
+            tolerance: tolerance / 8.0,
+            limits: *limits,
+            cancel,
+        };
+        let mut plan = AmbientPlan {
+            radiance: ambient.radiance,
+            converged: true,
+            tolerance,
+            ..AmbientPlan::default()
+        };
+        let tolerance = tolerance / 2.0;
+        let k = if surface.roughness.is_isotropic() {
+            0
+        } else {
+            Self::stroke_resolution(&integrals, tolerance, &mut plan)?
+        };
+        let deltas = stroke_nodes_deg(k);
+        // Two pieces to start with, each of five nodes.
+        let intervals = 2 * (NODES_PER_PIECE - 1);
+        let starts: Vec<f64> = (0..=intervals)
+            .map(|i| 90.0 * i as f64 / intervals as f64)
+            .collect();
+        let first = integrals.grid(&starts, &deltas, &mut plan)?;
+        let row =
+            |values: &[[f64; 3]], i: usize| values[i * deltas.len()..][..deltas.len()].to_vec();
+        let mut open: Vec<Piece> = (0..2)
+            .map(|p| {
+                let at = |n: usize| p * (NODES_PER_PIECE - 1) + n;
+                Piece {
+                    theta: [0, 1, 2, 3, 4].map(|n| starts[at(n)]),
+                    values: [0, 1, 2, 3, 4].map(|n| row(&first, at(n))),
+                }
+            })
+            .collect();
+        let mut scale = largest(&first);
+        let mut done: Vec<Piece> = Vec::new();
+        while !open.is_empty() {
+            // The midpoints between the nodes of every open piece, computed
+            // together.
+            let middles: Vec<f64> = open
+                .iter()
+                .flat_map(|p| (0..4).map(|n| 0.5 * (p.theta[n] + p.theta[n + 1])))
+                .collect();
+            let values = integrals.grid(&middles, &deltas, &mut plan)?;
+            scale = scale.max(largest(&values));
+            let mut next = Vec::new();
+            for (i, p) in open.into_iter().enumerate() {
+                let fresh: [Vec<[f64; 3]>; 4] = [0, 1, 2, 3].map(|n| row(&values, 4 * i + n));
+                let mut gap = 0.0f64;
+                for (n, want) in fresh.iter().enumerate() {
+                    let s = (2 * n + 1) as f64 / 8.0;
+                    let got: Vec<[f64; 3]> = (0..deltas.len())
+                        .map(|j| {
+                            [0, 1, 2].map(|c| quartic(p.values.each_ref().map(|v| v[j][c]), s))
+                        })
+                        .collect();
+                    gap = gap.max(largest_gap(&got, want));
+                }
+                let [t0, t1, t2, t3, t4] = p.theta;
+                let [v0, v1, v2, v3, v4] = p.values;
+                let [f0, f1, f2, f3] = fresh;
+                let halves = [
+                    Piece {
+                        theta: [t0, 0.5 * (t0 + t1), t1, 0.5 * (t1 + t2), t2],
+                        values: [v0, f0, v1, f1, v2.clone()],
+                    },
+                    Piece {
+                        theta: [t2, 0.5 * (t2 + t3), t3, 0.5 * (t3 + t4), t4],
+                        values: [v2, f2, v3, f3, v4],
+                    },
+                ];
+                if gap <= tolerance * scale {
+                    done.extend(halves);
+                } else if t4 - t0 <= MIN_PIECE_DEG {
+                    plan.converged = false;
+                    done.extend(halves);
+                } else {
+                    next.extend(halves);
+                }
+            }
+            open = next;
+        }
+        done.sort_by(|x, y| x.theta[0].total_cmp(&y.theta[0]));
+        let last = NODES_PER_PIECE - 1;
+        let mut theta = Vec::with_capacity(last * done.len() + 1);
+        let mut values = Vec::with_capacity((last * done.len() + 1) * deltas.len());
+        for (i, p) in done.iter().enumerate() {
+            let from = if i == 0 { 0 } else { 1 };
+            for n in from..NODES_PER_PIECE {
+                theta.push(p.theta[n]);
+                values.extend_from_slice(&p.values[n]);
+            }
+        }
+        plan.view_nodes = theta.len();
+        plan.stroke_nodes = deltas.len();
+        Ok(AmbientTable {
+            theta,
+            strokes: deltas.len(),
+            values,
+            plan,
+        })
+    }
+
+    /// K for brushed roughness: doubled from 2 until the interpolant of
+    /// degree K meets, at the probe views, the values at the points that
+    /// degree 2K adds, to the tolerance (at most [`MAX_STROKE_INTERVALS`]).
+    fn stroke_resolution(
+        integrals: &Integrals,
+        tolerance: f64,
+        plan: &mut AmbientPlan,
+    ) -> Result<usize, Cancelled> {
+        let mut k = 2;
+        let mut coarse = integrals.grid(&PROBE_VIEWS_DEG, &stroke_nodes_deg(k), plan)?;
+        loop {
+            let fine_k = 2 * k;
+            let new: Vec<f64> = (0..k)
+                .map(|j| 90.0 * (2 * j + 1) as f64 / fine_k as f64)
+                .collect();
+            let fresh = integrals.grid(&PROBE_VIEWS_DEG, &new, plan)?;
+            let scale = largest(&coarse).max(largest(&fresh));
+            let mut gap = 0.0f64;
+            for v in 0..PROBE_VIEWS_DEG.len() {
+                let at = &coarse[v * (k + 1)..][..k + 1];
+                for (j, delta) in new.iter().enumerate() {
+                    let y = (2.0 * delta.to_radians()).cos();
+                    let want = fresh[v * k + j];
+                    gap = gap.max(largest_gap(&[chebyshev_lobatto(at, y)], &[want]));
+                }
+            }
+            if gap <= tolerance * scale {
+                return Ok(k);
+            }
+            if fine_k >= MAX_STROKE_INTERVALS {
+                plan.converged = false;
+                return Ok(fine_k);
+            }
+            // Interleave: the 2K + 1 points' values, in order.
+            let mut merged = Vec::with_capacity(PROBE_VIEWS_DEG.len() * (fine_k + 1));
+            for v in 0..PROBE_VIEWS_DEG.len() {
+                for j in 0..=fine_k {
+                    merged.push(if j % 2 == 0 {
+                        coarse[v * (k + 1) + j / 2]
+                    } else {
+                        fresh[v * k + j / 2]
+                    });
+                }
+            }
+            coarse = merged;
+            k = fine_k;
+        }
+    }
+
+    /// XYZ reflected towards a view at θ (degrees from the normal) with the
+    /// strokes at Δ (degrees) from the view's azimuth.
+    pub fn xyz(&self, theta: f64, delta: f64) -> [f64; 3] {
+        let theta = theta.clamp(0.0, 90.0);
+        // The piece holding θ: the last whose start is at or below it.
+        let last = NODES_PER_PIECE - 1;
+        let pieces = (self.theta.len() - 1) / last;
+        let starts = |i: usize| self.theta[last * i];
+        let (mut lo, mut hi) = (0, pieces);
+        while hi - lo > 1 {
+            let mid = (lo + hi) / 2;
+            if starts(mid) <= theta {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let first = last * lo;
+        let (a, b) = (self.theta[first], self.theta[first + last]);
+        let s = (theta - a) / (b - a);
+        let node = |n: usize| &self.values[(first + n) * self.strokes..][..self.strokes];
+        let nodes = [0, 1, 2, 3, 4].map(node);
+        let mut at = [[0.0; 3]; MAX_STROKE_INTERVALS + 1];
+        for (j, v) in at[..self.strokes].iter_mut().enumerate() {
+            *v = [0, 1, 2].map(|c| quartic(nodes.map(|n| n[j][c]), s));
+        }
+        chebyshev_lobatto(&at[..self.strokes], (2.0 * delta.to_radians()).cos())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{IndexSamples, Model, Varnish, VarnishIndex};
+
+    /// The Chebyshev–Lobatto interpolant of degree K reproduces every
+    /// polynomial of degree ≤ K in y, between its nodes and at them.
+    #[test]
+    fn the_stroke_interpolant_is_exact_for_polynomials_of_its_degree() {
+        let p = |y: f64| [1.0 - 2.0 * y + 3.0 * y * y, y.powi(4), 0.5 * y * y * y - y];
+        for k in [4, 8] {
+            let values: Vec<[f64; 3]> = (0..=k)
+                .map(|j| p((PI * j as f64 / k as f64).cos()))
+                .collect();
+            for y in [-1.0, -0.77, -0.2, 0.0, 0.31, 0.9, 1.0] {
+                let got = chebyshev_lobatto(&values, y);
+                for c in 0..3 {
+                    assert!((got[c] - p(y)[c]).abs() < 1e-13, "K {k}, y {y}: {got:?}");
+                }
+            }
+        }
+        assert_eq!(chebyshev_lobatto(&[[1.0, 2.0, 3.0]], 0.3), [1.0, 2.0, 3.0]);
+        // The nodes' Δ: cos 2Δ_j = cos(jπ/K).
+        let d = stroke_nodes_deg(4);
+        for (j, delta) in d.iter().enumerate() {
+            let want = (PI * j as f64 / 4.0).cos();
+            assert!(((2.0 * delta.to_radians()).cos() - want).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn the_view_pieces_are_quartics_through_their_five_nodes() {
+        let f = |s: f64| 3.0 - s + 7.0 * s * s - 2.0 * s.powi(3) + 0.5 * s.powi(4);
+        let nodes = [0, 1, 2, 3, 4].map(|i| f(i as f64 / 4.0));
+        for s in [0.0, 0.125, 0.25, 0.6, 0.9, 1.0] {
+            assert!((quartic(nodes, s) - f(s)).abs() < 1e-13);
+        }
+    }
+
+    /// One wavelength whose weights are (1, 1, 1): the table's XYZ are
+    /// π L_a ρ each.
+    fn unit_weights() -> Arc<TristimulusWeights> {
+        Arc::new(TristimulusWeights {
+            wavelengths_nm: vec![550.0],
+            weights: vec![[1.0, 1.0, 1.0]],
+            white: [1.0; 3],
+        })
+    }
+
+    fn table(
+        roughness: Roughness,
+        n_v: Option<f64>,
+        tol: f64,
+    ) -> (AmbientTable, Surface, SpectralTerms) {
+        let varnish = n_v.map(|n| Varnish::new(VarnishIndex::Constant(n)).unwrap());
+        let surface = Surface {
+            roughness,
+            varnish,
+            model: Model::Physical,
+        };
+        let terms = SpectralTerms::new(
+            &IndexSamples::new(vec![550.0], vec![0.47], vec![2.4]).unwrap(),
+            varnish.as_ref(),
+        );
+        let ambient = Ambient {
+            radiance: 1.0 / PI,
+            weights: unit_weights(),
+        };
+        let never = AtomicBool::new(false);
+        let t = AmbientTable::new(
+            &ambient,
+            &surface,
+            &terms,
+            tol,
+            &QuadratureLimits::default(),
+            &never,
+        )
+        .expect("not cancelled");
+        (t, surface, terms)
+    }
+
+    /// ρ integrated at (θ, Δ) directly.
+    fn direct(surface: &Surface, terms: &SpectralTerms, theta: f64, delta: f64) -> f64 {
+        let r = surface.roughness;
+        let s = Surface {
+            roughness: Roughness::anisotropic(r.m_par(), r.m_perp(), delta).unwrap(),
+            ..*surface
+        };
+        let mut out = [0.0];
+        let never = AtomicBool::new(false);
+        hemispherical_reflectance(
+            theta,
+            &s,
+            terms,
+            1e-8,
+            &QuadratureLimits::default(),
+            &never,
+            &mut out,
+        );
+        out[0]
+    }
+
+    /// Between its nodes, the table is within its tolerance (relative to
+    /// its largest value) of the integral computed there, for isotropic and
+    /// brushed roughness, bare and varnished; and a sky of radiance 1/π
+    /// gives XYZ = ρ.
+    #[test]
+    fn the_table_between_its_nodes_is_the_integral_to_its_tolerance() {
+        let tol = 1e-4;
+        let cases = [
+            (Roughness::isotropic(0.05).unwrap(), None),
+            (Roughness::isotropic(0.3).unwrap(), Some(1.5)),
+            (Roughness::anisotropic(0.04, 0.25, 0.0).unwrap(), None),
+        ];
+        for (roughness, n_v) in cases {
+            let (t, surface, terms) = table(roughness, n_v, tol);
+            assert!(t.plan.converged, "{roughness:?}: {:?}", t.plan);
+            assert_eq!(t.plan.stroke_nodes == 1, roughness.is_isotropic());
+            let largest = largest(&t.values);
+            let mut worst = 0.0f64;
+            for theta in [3.1, 17.0, 44.4, 71.3, 86.9, 89.5] {
+                for delta in [0.0, 13.0, 58.0, 131.0, -77.0] {
+                    let want = direct(&surface, &terms, theta, delta);
+                    let got = t.xyz(theta, delta);
+                    assert_eq!(got[0], got[1]);
+                    worst = worst.max((got[1] - want).abs() / largest);
+                }
+            }
+            assert!(
+                worst <= 2.0 * tol,
+                "{roughness:?}: {worst:e} ({:?})",
+                t.plan
+            );
+        }
+    }
+}
