@@ -701,10 +701,6 @@ mod tests {
         }
     }
 
-    // The horizon case below lies within MIN_H_Z_EXACT, the clamp case past
-    // MAX_EXPONENT.
-    const _: () = assert!(f32::MIN_H_Z_EXACT > 5e-7 && f32::MAX_EXPONENT < 400.0);
-
     /// β of a lane, by hand: (C₀ + C₁x)·u (bare metal: 72 and 13, u =
     /// 2⁻²⁴) where the count covers it; ∞ for a half vector within
     /// MIN_H_Z_EXACT of the horizon even where its exponent is small (the
@@ -734,9 +730,15 @@ mod tests {
         // tan²θ_h = 0.5²/2² = 1/16, x = (1/16)/0.5² = 1/4.
         let b = beta([0.5, 0.0, 2.0]) as f64;
         assert!((b - (72.0 + 13.0 / 4.0) * u).abs() <= 1e-6 * b, "{b:e}");
-        assert_eq!(beta([0.0, 0.0, 5e-7]), f32::INFINITY);
-        // tan²θ_h = (3² + 4²)/0.5² = 100, x = 400 > 64.
-        assert_eq!(beta([3.0, 4.0, 0.5]), f32::INFINITY);
+        assert_eq!(beta([0.0, 0.0, 0.5 * f32::MIN_H_Z_EXACT]), f32::INFINITY);
+        // h∥ = 0.5 √(2 x_max) over h_z = 1: x = 2 x_max, past the clamp.
+        let past = 0.5 * (2.0 * f32::MAX_EXPONENT).sqrt();
+        assert_eq!(beta([past, 0.0, 1.0]), f32::INFINITY);
+        // … and just within it, the count: x = x_max/2.
+        let within = 0.5 * (0.5 * f32::MAX_EXPONENT).sqrt();
+        let b = beta([within, 0.0, 1.0]) as f64;
+        let x = 0.5 * f32::MAX_EXPONENT as f64;
+        assert!((b - (72.0 + 13.0 * x) * u).abs() <= 1e-5 * b, "{b:e}");
         assert_eq!(beta([0.3, 0.4, -0.1]), 0.0);
     }
 
