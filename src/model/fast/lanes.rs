@@ -666,10 +666,12 @@ mod tests {
     /// whatever its degree (shorter series padded with zeros) and however
     /// many wavelengths a row has (full chunks, tails, a stride past the
     /// last); the lower bound is the largest certified value times its
-    /// weight, and uncertified lanes (weight 0) count for nothing.
+    /// weight, and uncertified lanes (weight 0) count for nothing, even one
+    /// that overflowed (∞ · 0 would be NaN). 17 wavelengths are fewer than a
+    /// chunk but more than a tail.
     #[test]
     fn a_row_is_every_wavelengths_own_series_to_the_bit() {
-        for nl in [2, 7, 8, 33, 81, 101] {
+        for nl in [2, 7, 8, 17, 33, 81, 101] {
             let fits: Vec<FresnelFit> = (0..nl)
                 .map(|j| {
                     let index = FresnelIndex::new(0.2 + 0.02 * j as f64, 2.0 + 0.05 * j as f64);
@@ -678,12 +680,8 @@ mod tests {
                 })
                 .collect();
             let series = SpectralSeries::new(&fits.iter().collect::<Vec<_>>());
-            let n = 5;
-            let lobes = LaneLobes {
-                scale: vec![0.5, 3.0, 0.0, 1e-3, 7.0, 2.0],
-                cos_chi: vec![0.9, 0.01, 0.5, 1.0, 0.3, 0.7],
-                weight: vec![0.0, 0.999, 0.999, 0.5, 0.0, 0.9],
-            };
+            let lobes = some_lobes();
+            let n = lobes.scale.len() - 1;
             let mut out = vec![f64::NAN; n * nl];
             let lower = rows_dispatch(&series, &lobes, 1, &mut out);
             let mut want_lower = 0.0f32;
@@ -699,6 +697,64 @@ mod tests {
             }
             assert_eq!(lower, want_lower, "{nl} λ");
         }
+    }
+
+    /// Lanes of every kind: certified ones (weight > 0), uncertified ones,
+    /// an overflowed one (∞, uncertified), a zero.
+    fn some_lobes() -> LaneLobes {
+        LaneLobes {
+            scale: vec![0.5, 3.0, 0.0, 1e-3, 7.0, 2.0, f32::INFINITY],
+            cos_chi: vec![0.9, 0.01, 0.5, 1.0, 0.3, 0.7, 0.4],
+            weight: vec![0.0, 0.999, 0.999, 0.5, 0.0, 0.9, 0.0],
+        }
+    }
+
+    /// One wavelength's values are scale · F_fit(cos χ) lane by lane, and the
+    /// lower bound the largest certified value times its weight, the
+    /// overflowed lane counting for nothing.
+    #[test]
+    fn one_wavelengths_values_are_the_fit_times_the_scale() {
+        let lobes = some_lobes();
+        for degree in fresnel_fit::DEGREES {
+            let fit = FresnelFit::with_degree(FresnelIndex::new(0.3, 2.8), degree).unwrap();
+            let n = lobes.scale.len() - 1;
+            let mut out = vec![f32::NAN; n];
+            let lower = fresnel_dispatch(&fit, &lobes, 1, &mut out);
+            let mut want_lower = 0.0f32;
+            for (i, &v) in out.iter().enumerate() {
+                let lane = i + 1;
+                let want = lobes.scale[lane] * fit.eval(lobes.cos_chi[lane]);
+                assert_eq!(v, want, "degree {degree}, lane {lane}");
+                if lobes.weight[lane] > 0.0 {
+                    want_lower = want_lower.max(want * lobes.weight[lane]);
+                }
+            }
+            assert_eq!(lower, want_lower, "degree {degree}");
+        }
+    }
+
+    /// A roughness so small that the lobe's constants overflow f32
+    /// (1/m² = 10⁵⁰): no lane is certified, every upper bound is infinite
+    /// (so that every value is recomputed), and the lower bound is 0, not a
+    /// NaN from ∞ · 0.
+    #[test]
+    fn lanes_that_overflow_are_never_certified() {
+        use crate::model::geometry::Pair;
+        let r = Roughness::isotropic(1e-25).unwrap();
+        let setup = LobeSetup::new(&r, crate::model::brdf::Model::Physical, None);
+        let p = Lanes::new(&setup);
+        let pairs = [
+            Pair::in_plane_deg(30.0, 30.0, 0.0),
+            Pair::in_plane_deg(30.0, 31.0, 0.0),
+            Pair::in_plane_deg(60.0, 20.0, 90.0),
+        ];
+        let mut lanes = FastPairs::default();
+        append(&mut lanes, &setup, &pairs);
+        let fit = FresnelFit::new(FresnelIndex::new(0.3, 2.8)).expect("a lossy index");
+        let (mut out, mut upper) = ([0.0f32; 3], [0.0f32; 3]);
+        let lower = fused_dispatch(&p, 1e-6, &fit, lanes.slice(0..3), &mut out, &mut upper);
+        assert_eq!(lower, 0.0);
+        assert_eq!(upper, [f32::INFINITY; 3]);
     }
 
     /// β of a lane, by hand: (C₀ + C₁x)·u (bare metal: 72 and 13, u =
