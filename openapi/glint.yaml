@@ -1358,10 +1358,18 @@ paths:
         `angular_diameter_deg` is integrated like the `extended` light of
         /v1/brdf (exact rule, uniform weighting) over ψ ± δ/2 and the
         azimuths Φ ± asin(sin(δ/2)/sin ψ) the disc subtends; a point light is
-        collimated at each point, with the inverse-square law. The metal is
-        rendered without an environment: no ambient light (a non-zero
-        `ambient.radiance` is refused), no shadows (one convex object), no
-        interreflections.
+        collimated at each point, with the inverse-square law. An `ambient`
+        sky of uniform radiance L_a adds, at each sample that sees the
+        surface, XYZ = π L_a Σ_λ w_λ ρ(λ) with the sky illuminant's weights:
+        ρ = R_s(θ) + ∫ f cos ψ dω over the hemisphere, the directional
+        albedo towards the view plus the varnish's mirror of the sky (a sky
+        of radiance 1/π, irradiance 1, gives a white Lambertian surface
+        Y = 100). ρ depends on the view's angle θ from the normal and, for
+        brushed metal, on the strokes' azimuth relative to the view's; the
+        render tabulates it once (the plan's `ambient`) and interpolates,
+        within the `tolerance` relative to the table's largest value. Not
+        with an `artwork` (refused). Otherwise the metal is rendered without
+        an environment: no shadows (one convex object), no interreflections.
 
         **Answers.** PNG by default (`image/png`, or `?format=png`): RGBA,
         alpha the fraction of the pixel's samples that met the object
@@ -3738,12 +3746,18 @@ components:
             $ref: '#/components/schemas/RenderLight'
         ambient:
           type: [object, 'null']
-          description: A uniform ambient radiance; not supported yet, so its radiance must be 0 (or the member absent).
+          description: |
+            A uniform sky over the scene: radiance L_a in the lights'
+            irradiance units per steradian (1/π lights a white Lambertian
+            surface as a light of irradiance 1 facing it does), with its
+            illuminant (D50 by default). Radiance 0 or an absent member: no
+            sky. Not with an `artwork` (422).
           additionalProperties: false
           properties:
             radiance:
               type: [number, 'null']
-              enum: [0, null]
+              minimum: 0
+              maximum: 1.0e9
             illuminant:
               $ref: '#/components/schemas/Illuminant'
         observer:
@@ -3874,6 +3888,24 @@ components:
             inherits the bound. Otherwise `exact`.
         precision_note: {type: string, description: 'Why `fast` was asked for and (some of) the render evaluated exactly: an artwork, lights with an angular size (integrated exactly), or fewer than 4096 samples (512 once the fits of F are cached).'}
         fast: {$ref: '#/components/schemas/FastPlan'}
+        ambient:
+          type: object
+          description: |
+            With a sky: its table of XYZ over the view angle (pieces of five
+            nodes, a quartic through them, halved until it predicts the
+            values midway between its nodes) and, for brushed metal, the
+            strokes' azimuth (Chebyshev–Lobatto points in cos 2Δ, doubled
+            until the interpolant predicts the added points), each node a
+            hemisphere integral to an eighth of the tolerance, the
+            interpolation to half of it.
+          properties:
+            radiance: {type: number}
+            view_nodes: {type: integer}
+            stroke_nodes: {type: integer, description: '1 for isotropic roughness.'}
+            integrals: {type: integer, description: 'Hemisphere integrals computed, the table''s and the probes''.'}
+            evaluations: {type: integer, description: 'BRDF evaluations they took.'}
+            converged: {type: boolean, description: 'Whether every integral met its tolerance and every piece its test.'}
+            tolerance: {type: number, description: 'Relative to the table''s largest value.'}
         compute_ms: {type: number}
     # ----------------------------------------------------- /v1/multiangle
     MultiangleRequest:

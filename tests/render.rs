@@ -144,6 +144,136 @@ async fn a_white_lambertian_plate_facing_the_light_is_the_illuminants_white_in_o
     assert_eq!(plan["lit_samples"], 0);
 }
 
+/// A sky of radiance 1/π is irradiance 1 from every direction: a white
+/// Lambertian plate of albedo 0.8 under the sky alone is 0.8 of the
+/// illuminant's white at every pixel, and a varnished white of albedo 1 the
+/// whole white (what the varnish mirrors of the sky, R_s(θ), and what the
+/// white sends back through it, (1 − R_s(θ)) by the Stokes relations).
+#[tokio::test]
+async fn a_sky_of_radiance_one_over_pi_lights_a_white_as_irradiance_one_does() {
+    let app = app();
+    let sky = |albedo: f64, varnish: Option<f64>| {
+        let mut b = body(json!({
+            "print": {"inks": [{"name": "white", "albedo": albedo, "coverage": 1}]},
+            "lights": [{"type": "directional", "direction": [0, 0, 1], "irradiance": 0}],
+            "ambient": {"radiance": 1.0 / std::f64::consts::PI, "illuminant": "D65"},
+        }));
+        if let Some(n) = varnish {
+            b["varnish"] = json!({"index": n});
+        }
+        // Seen from 60° off the normal, so that R_s(θ) is not small.
+        b["camera"]["position"] = json!([0, -100.0 * 3f64.sqrt(), 100]);
+        b
+    };
+    // D65's white on the render's grid, as /v1/color gives it.
+    let (_, color) = app
+        .post(
+            "/v1/color",
+            &json!({"material": {"metal": "al"}, "roughness": {"m": 0.3}, "illuminant": "D65",
+                    "geometry": [{"incidence_deg": 0, "observation_deg": 0}]}),
+        )
+        .await;
+    let d65: Vec<f64> = (0..3)
+        .map(|k| color["white_xyz"][k].as_f64().unwrap())
+        .collect();
+    for (albedo, varnish) in [(0.8, None), (1.0, Some(1.5))] {
+        let (status, _, plan, bytes) = render(&app, &sky(albedo, varnish), "?format=npy").await;
+        assert_eq!(status, 200, "{}", String::from_utf8_lossy(&bytes));
+        let (_, xyz) = npy(&bytes);
+        for px in xyz.chunks_exact(3) {
+            for (got, white) in px.iter().zip(&d65) {
+                // The table and its integrals to the tolerance, 1e-4.
+                let want = albedo * white;
+                assert!((got - want).abs() < 2e-4 * want, "{px:?}, albedo {albedo}");
+            }
+        }
+        let table = &plan["ambient"];
+        assert!(table["view_nodes"].as_u64().unwrap() >= 9, "{plan}");
+        assert_eq!(table["stroke_nodes"], 1);
+        assert_eq!(table["converged"], true);
+    }
+}
+
+/// The sky's reflection towards the normal, summed independently through
+/// /v1/color: for isotropic roughness and a view along N,
+/// XYZ = L_a ∫ XYZ_colour(ψ) cos ψ dω = 2π L_a ∫₀^{π/2} XYZ_colour(ψ, 0, 0) cos ψ sin ψ dψ,
+/// XYZ_colour being the XYZ of the radiance factor π f that /v1/color gives
+/// at incidence ψ and observation 0 (the midpoint rule over 180 angles).
+#[tokio::test]
+async fn the_sky_reflected_towards_the_normal_is_colours_hemisphere_sum() {
+    let app = app();
+    let radiance = 0.25;
+    let scene = json!({"material": {"metal": "au"}, "roughness": {"m": 0.3}});
+    let mut b = body(json!({
+        "material": scene["material"], "roughness": scene["roughness"],
+        "lights": [{"type": "directional", "direction": [0, 0, 1], "irradiance": 0}],
+        "ambient": {"radiance": radiance, "illuminant": "D65"},
+    }));
+    b["camera"]["width"] = json!(4);
+    b["camera"]["height"] = json!(4);
+    let (status, _, _, bytes) = render(&app, &b, "?format=npy").await;
+    assert_eq!(status, 200, "{}", String::from_utf8_lossy(&bytes));
+    let (_, xyz) = npy(&bytes);
+    let n = 180;
+    let step = 90.0 / n as f64;
+    let geometry: Vec<Value> = (0..n)
+        .map(|i| json!({"incidence_deg": (i as f64 + 0.5) * step, "observation_deg": 0}))
+        .collect();
+    let mut color = scene.clone();
+    color["illuminant"] = json!("D65");
+    color["geometry"] = json!(geometry);
+    let (status, answer) = app.post("/v1/color", &color).await;
+    assert_eq!(status, 200, "{answer}");
+    let mut want = [0.0; 3];
+    for (i, r) in answer["results"].as_array().unwrap().iter().enumerate() {
+        let psi = ((i as f64 + 0.5) * step).to_radians();
+        let weight =
+            2.0 * std::f64::consts::PI * radiance * psi.cos() * psi.sin() * step.to_radians();
+        for (w, c) in want.iter_mut().zip(r["xyz"].as_array().unwrap()) {
+            *w += weight * c.as_f64().unwrap();
+        }
+    }
+    for px in xyz.chunks_exact(3) {
+        for (got, w) in px.iter().zip(want) {
+            assert!((got - w).abs() < 1e-3 * w, "{px:?} vs {want:?}");
+        }
+    }
+}
+
+/// A sky adds to the lights: a can under a light and the sky is, pixel by
+/// pixel, the can under the light plus the can under the sky. (A brushed
+/// sky's table is held to its integrals in `render::ambient`'s tests.)
+#[tokio::test]
+async fn a_sky_adds_to_the_lights() {
+    let app = app();
+    let mut both = can(json!({"m": 0.2}), 24);
+    both["ambient"] = json!({"radiance": 0.1, "illuminant": "A"});
+    let mut light = both.clone();
+    light.as_object_mut().unwrap().remove("ambient");
+    let mut sky = both.clone();
+    sky["lights"][0]["irradiance"] = json!(0);
+    let mut images = Vec::new();
+    for b in [&both, &light, &sky] {
+        let (status, _, plan, bytes) = render(&app, b, "?format=npy").await;
+        assert_eq!(status, 200, "{}", String::from_utf8_lossy(&bytes));
+        images.push(npy(&bytes).1);
+        assert_eq!(
+            plan.get("ambient").is_some(),
+            b.get("ambient").is_some(),
+            "{plan}"
+        );
+    }
+    let lit_by_sky = images[2].iter().filter(|&&v| v > 0.0).count();
+    assert!(lit_by_sky > images[2].len() / 4, "{lit_by_sky}");
+    for (i, &v) in images[0].iter().enumerate() {
+        let sum = images[1][i] + images[2][i];
+        assert!(
+            (v - sum).abs() <= 1e-6 * sum.max(1.0),
+            "value {i}: {v} vs {sum}"
+        );
+    }
+}
+
 /// A can under one directional light, perspective.
 fn can(roughness: Value, size: usize) -> Value {
     body(json!({
@@ -414,7 +544,21 @@ async fn bad_renders_are_refused_with_the_field_at_fault() {
         ),
         (json!({"output": {"bit_depth": 12}}), "output.bit_depth"),
         (json!({"output": {"tone_map": "filmic"}}), "output.tone_map"),
-        (json!({"ambient": {"radiance": 0.5}}), "ambient.radiance"),
+        (json!({"ambient": {"radiance": -0.5}}), "ambient.radiance"),
+        (
+            json!({"ambient": {"radiance": "bright"}}),
+            "ambient.radiance",
+        ),
+        (json!({"ambient": {"radiance": 1e10}}), "ambient.radiance"),
+        (
+            json!({"ambient": {"radiance": 0.3, "illuminant": "D99"}}),
+            "ambient.illuminant",
+        ),
+        (
+            json!({"ambient": {"radiance": 0.3, "sky": 1}}),
+            "ambient.sky",
+        ),
+        (json!({"ambient": 0.3}), "ambient"),
         (json!({"artwork": {"yellow": "iVBORw0KGgo="}}), "artwork"),
         (json!({"geometry": []}), "geometry"),
     ];

@@ -642,6 +642,13 @@ pub fn parse_render(
                 .map(|(g, p)| g * p * nl)
                 .sum::<f64>()
     };
+    // A sky: its table (about the same whatever the picture), and a lookup
+    // for each sample.
+    let sky_work = job.ambient.as_ref().map_or(0.0, |_| {
+        crate::render::ambient::typical_evaluations(&job.surface.roughness) * nl
+            + samples * KEY_WORK
+    });
+    let work_of = |geometries: &[f64]| work_of(geometries) + sky_work;
     let mut work = work_of(&vec![samples; points.len()]);
     if work > limits.max_work
         && keying <= limits.max_work / 2.0
@@ -654,7 +661,7 @@ pub fn parse_render(
     }
     if work > limits.max_work {
         return Err(ApiError::too_large(format!(
-            "the render needs about {work:.3e} evaluations (samples × lights to key, plus distinct geometries × wavelengths × quadrature points); the limit is {:.1e} — render fewer pixels or samples, narrow the lights or roughen the surface",
+            "the render needs about {work:.3e} evaluations (samples × lights to key, plus distinct geometries × wavelengths × quadrature points, plus a sky's table: {sky_work:.1e}); the limit is {:.1e} — render fewer pixels or samples, narrow the lights or roughen the surface, or make the sky's brushing less anisotropic",
             limits.max_work
         )));
     }

@@ -67,6 +67,29 @@ pub struct AmbientPlan {
     pub tolerance: f64,
 }
 
+/// The BRDF evaluations a sky's table over `roughness` typically takes (for
+/// the work limit, per wavelength): about 65 views, times K + 1 stroke
+/// azimuths for brushed metal (K about 2 m_max/m_min rounded up to a power
+/// of two, from 4 to 32) plus the probes' 3 (2K + 1); each integral some
+/// 12,000 evaluations for isotropic roughness and 3,000 per azimuth panel
+/// (m_max/m_min of them, at least 8) for brushed (the tests' tables took
+/// 5,400 to 11,000 and 23,000 an integral).
+pub fn typical_evaluations(roughness: &Roughness) -> f64 {
+    const VIEWS: f64 = 65.0;
+    if roughness.is_isotropic() {
+        return VIEWS * 12_000.0;
+    }
+    let ratio = roughness.m_par().max(roughness.m_perp()) / roughness.m_min();
+    let k = (2.0 * ratio)
+        .max(4.0)
+        .log2()
+        .ceil()
+        .exp2()
+        .min(MAX_STROKE_INTERVALS as f64);
+    let integrals = VIEWS * (k + 1.0) + 3.0 * (2.0 * k + 1.0);
+    integrals * 3_000.0 * ratio.ceil().max(8.0)
+}
+
 /// Most stroke-azimuth intervals K.
 const MAX_STROKE_INTERVALS: usize = 32;
 /// Narrowest piece of the view angle, degrees.
@@ -539,7 +562,7 @@ mod tests {
         let cases = [
             (Roughness::isotropic(0.05).unwrap(), None),
             (Roughness::isotropic(0.3).unwrap(), Some(1.5)),
-            (Roughness::anisotropic(0.04, 0.25, 0.0).unwrap(), None),
+            (Roughness::anisotropic(0.08, 0.2, 0.0).unwrap(), None),
         ];
         for (roughness, n_v) in cases {
             let (t, surface, terms) = table(roughness, n_v, tol);

@@ -21,6 +21,7 @@
 
 use super::{integrate_2d, QuadratureLimits};
 use crate::model::brdf::{SpectralTerms, Surface};
+use crate::model::fresnel_fit::FresnelFit;
 use crate::model::geometry::{sin_cos_polar_deg, Pair};
 use crate::model::quadrature::QuadratureReport;
 use std::f64::consts::PI;
@@ -37,6 +38,82 @@ const AZIMUTH_PANELS: usize = 4;
 /// its limit (gold under m = 0.05 moves by 4·10⁻⁷ from 89.99999° to
 /// 89.999999°).
 const HORIZON_DEG: f64 = 90.0 - 1e-6;
+
+/// ρ's integral through F's fits, where every wavelength has the same lobe
+/// (bare metal or a constant varnish, nothing printed over it) and a fit
+/// of F (MODEL.md's F is smooth in c = cos χ: [`FresnelFit`]). With
+/// F_λ(c) = a₀ + Σ_k a_k T_k(2c − 1),
+/// ρ(λ) − R_s = ∫ s F_λ(c) dω = a₀ M₀ + Σ_k a_k (U_k − 2 M₀),
+/// M₀ = ∫ s dω and U_k = ∫ s (2 + T_k) dω, s the lobe's scale: one
+/// integral of D + 1 λ-independent moments instead of one of every
+/// wavelength, and each U_k between M₀ and 3 M₀, so that a relative
+/// tolerance on it is one on M₀. The error that reaches ρ(λ) is then at most
+/// the moments' tolerance times (|a₀| + 5 Σ_k |a_k|)/min F_λ (the
+/// amplification the moments are integrated under), plus the fit's own
+/// bound, held below a quarter of the tolerance.
+struct MomentForm {
+    fits: Vec<FresnelFit>,
+    degree: usize,
+    n_v: Option<f64>,
+    amplification: f64,
+}
+
+impl MomentForm {
+    fn of(terms: &SpectralTerms, rel_tol: f64) -> Option<Self> {
+        if terms.overlay().is_some() {
+            return None;
+        }
+        let (n_v, indices) = terms.batch_parts()?;
+        let fits = indices
+            .iter()
+            .map(|&i| FresnelFit::new(i).filter(|f| f.rel_error_bound <= rel_tol / 4.0))
+            .collect::<Option<Vec<_>>>()?;
+        let degree = fits.iter().map(FresnelFit::degree).max()?;
+        let mut amplification = 1.0f64;
+        for fit in &fits {
+            let a = fit.coefficients();
+            let tail: f64 = a[1..].iter().map(|&c| (c as f64).abs()).sum();
+            let least = (0..=64)
+                .map(|i| fit.eval(i as f32 / 64.0) as f64)
+                .fold(f64::INFINITY, f64::min);
+            if !(least > 0.0) {
+                return None;
+            }
+            amplification = amplification.max(((a[0] as f64).abs() + 5.0 * tail) / least);
+        }
+        Some(MomentForm {
+            fits,
+            degree,
+            n_v,
+            amplification,
+        })
+    }
+
+    /// Adds s · (1, 2 + T₁(t), …, 2 + T_D(t)), t = 2c − 1, into `out`.
+    fn add(&self, s: f64, cos_chi: f64, out: &mut [f64]) {
+        let t = 2.0 * cos_chi - 1.0;
+        out[0] += s;
+        let (mut previous, mut current) = (1.0, t);
+        for o in &mut out[1..=self.degree] {
+            *o += s * (2.0 + current);
+            let next = 2.0 * t * current - previous;
+            previous = current;
+            current = next;
+        }
+    }
+
+    /// ρ(λ) − R_s of each wavelength from the moments.
+    fn reflectances(&self, moments: &[f64], out: &mut [f64]) {
+        let m0 = moments[0];
+        for (o, fit) in out.iter_mut().zip(&self.fits) {
+            let a = fit.coefficients();
+            *o = a[0] as f64 * m0
+                + (1..=self.degree)
+                    .map(|k| a[k] as f64 * (moments[k] - 2.0 * m0))
+                    .sum::<f64>();
+        }
+    }
+}
 
 /// Writes ρ(E; λ) into `out` (one slot per wavelength of `terms`) for the
 /// view at observation `observation_deg` ∈ [0°, 90°] and azimuth 0, the
@@ -59,13 +136,15 @@ pub fn hemispherical_reflectance(
     let (sin_theta, cos_theta) = sin_cos_polar_deg(observation_deg);
     let roughness = &surface.roughness;
     let w = (2.0 * roughness.m_min()).clamp(1e-12, 1.0);
-    let integrand = |beta: f64, u: f64, o: &mut [f64]| {
+    // The light at (β, u) as the pair it makes with E, and its weight
+    // cos ψ dω/(dβ du); `None` where it is at the horizon.
+    let light = |beta: f64, u: f64| -> Option<(Pair, f64)> {
         let (sin_beta, cos_beta) = beta.sin_cos();
         let b = sin_theta * cos_beta;
         let t_h = cos_theta.atan2(b);
         let l = (t_h / w).ln_1p();
         let t = w * (u * l).exp_m1();
-        let (sin_t, _) = t.sin_cos();
+        let sin_t = t.sin();
         let half = (0.5 * t).sin();
         let cos_light = (cos_theta.hypot(b) * (t_h - t).sin()).max(0.0);
         let pair = Pair {
@@ -79,9 +158,7 @@ pub fn hemispherical_reflectance(
         };
         // dω = sin t dt dβ, dt = ℓ (t + w) du; the cosine of the light.
         let weight = cos_light * sin_t * l * (t + w);
-        if weight > 0.0 {
-            terms.accumulate(&pair, roughness, surface.model, weight, o);
-        }
+        (weight > 0.0).then_some((pair, weight))
     };
     // Isotropic roughness is symmetric about the plane of E and N: half the
     // azimuths, twice. Brushed: the whole circle, in as many panels as the
@@ -94,19 +171,52 @@ pub fn hemispherical_reflectance(
         let panels = ratio.ceil().min(limits.max_panels_2d as f64) as usize;
         (-PI, 1.0, panels.max(2 * AZIMUTH_PANELS))
     };
-    let report = {
-        let report = integrate_2d(
-            integrand,
+    let integrate = |f: &dyn Fn(f64, f64, &mut [f64]), tol: f64, o: &mut [f64]| {
+        integrate_2d(
+            f,
             (beta0, PI, beta_panels),
             (0.0, 1.0, POLAR_PANELS),
-            rel_tol,
+            tol,
             limits.max_panels_2d,
             cancel,
-            out,
-        );
-        out.iter_mut().for_each(|v| *v *= symmetric_factor);
-        report
+            o,
+        )
     };
+    let report = match MomentForm::of(terms, rel_tol) {
+        // One lobe per geometry: F's Chebyshev moments of the lobe, for
+        // every wavelength at once.
+        Some(form) => {
+            let mut moments = vec![0.0; form.degree + 1];
+            let report = integrate(
+                &|beta, u, o| {
+                    if let Some((pair, weight)) = light(beta, u) {
+                        if let Some(lobe) =
+                            crate::model::lobe(&pair, roughness, surface.model, form.n_v)
+                        {
+                            form.add(weight * lobe.scale, lobe.cos_chi, o);
+                        }
+                    }
+                },
+                rel_tol / form.amplification,
+                &mut moments,
+            );
+            form.reflectances(&moments, out);
+            QuadratureReport {
+                estimated_rel_error: report.estimated_rel_error * form.amplification,
+                ..report
+            }
+        }
+        None => integrate(
+            &|beta, u, o| {
+                if let Some((pair, weight)) = light(beta, u) {
+                    terms.accumulate(&pair, roughness, surface.model, weight, o);
+                }
+            },
+            rel_tol,
+            out,
+        ),
+    };
+    out.iter_mut().for_each(|v| *v *= symmetric_factor);
     if let Some(varnish) = &surface.varnish {
         for (o, &lambda) in out.iter_mut().zip(&terms.wavelengths_nm) {
             *o += varnish.specular_reflectance(cos_theta, lambda);
@@ -233,7 +343,8 @@ mod tests {
             let mut last = f64::INFINITY;
             for m in [1e-2, 1e-3, 1e-4] {
                 let s = surface(Roughness::isotropic(m).unwrap(), None);
-                let r = rho(theta, &s, &metal(None), 1e-5);
+                // Below the fits' bounds: F itself at each point.
+                let r = rho(theta, &s, &metal(None), 1e-7);
                 let gap = (r - f).abs() / f;
                 assert!(
                     gap <= 3.0 * m && gap < last,
@@ -291,6 +402,56 @@ mod tests {
                 "{roughness:?} θ {theta}: {r} vs {want}"
             );
         }
+    }
+
+    /// The moments' form (one integral for every wavelength, through F's
+    /// fits) against each wavelength's own integral (at a tolerance below
+    /// the fits' bounds, where the form is not taken), bare and under a
+    /// constant varnish, isotropic and brushed, gold's n, κ at 450, 550 and
+    /// 650 nm.
+    #[test]
+    fn the_lobes_moments_give_every_wavelengths_integral() {
+        let index = IndexSamples::new(
+            vec![450.0, 550.0, 650.0],
+            vec![1.4, 0.47, 0.17],
+            vec![1.9, 2.4, 3.6],
+        )
+        .unwrap();
+        for (roughness, n_v) in [
+            (Roughness::isotropic(0.1).unwrap(), None),
+            (Roughness::anisotropic(0.05, 0.2, 40.0).unwrap(), Some(1.5)),
+        ] {
+            let varnish = n_v.map(|n| Varnish::new(VarnishIndex::Constant(n)).unwrap());
+            let terms = SpectralTerms::new(&index, varnish.as_ref());
+            let s = surface(roughness, n_v);
+            assert!(MomentForm::of(&terms, 1e-5).is_some());
+            assert!(MomentForm::of(&terms, 1e-7).is_none());
+            let never = AtomicBool::new(false);
+            let limits = QuadratureLimits::default();
+            for theta in [10.0, 70.0] {
+                let (mut by_moments, mut each) = ([0.0; 3], [0.0; 3]);
+                let r = hemispherical_reflectance(
+                    theta,
+                    &s,
+                    &terms,
+                    1e-5,
+                    &limits,
+                    &never,
+                    &mut by_moments,
+                );
+                assert!(r.converged);
+                hemispherical_reflectance(theta, &s, &terms, 1e-7, &limits, &never, &mut each);
+                for (m, e) in by_moments.iter().zip(&each) {
+                    assert!(
+                        (m - e).abs() <= 1e-5 * e,
+                        "θ {theta}: {by_moments:?} vs {each:?}"
+                    );
+                }
+            }
+        }
+        // A print over the metal has no single lobe: each wavelength's own.
+        let terms = white_over(metal(None), 0.5, 1.0);
+        assert!(MomentForm::of(&terms, 1e-4).is_none());
     }
 
     /// Brushed strokes are an axis: the reflectance is the same with the
