@@ -15,6 +15,7 @@ use crate::color::tristimulus::{integrate_weights, Illuminant, Method};
 use crate::color::viewing::default_color_grid;
 use crate::formats::npy::npy_array_of;
 use crate::formats::png::png_rgba;
+use crate::model::light::ambient::takes_moments;
 use crate::model::light::typical_evaluations;
 use crate::model::{ExtendedMethod, ExtendedSource, Geometry, Light, Weighting};
 use crate::render::camera::{Camera, Projection};
@@ -645,8 +646,14 @@ pub fn parse_render(
     // A sky: its table (about the same whatever the picture), and a lookup
     // for each sample.
     let sky_work = job.ambient.as_ref().map_or(0.0, |_| {
-        crate::render::ambient::typical_evaluations(&job.surface.roughness) * nl
-            + samples * KEY_WORK
+        use crate::render::ambient::{integral_tolerance, typical_evaluations, MOMENTS_WORK};
+        let tol = integral_tolerance(job.tolerance);
+        let per_evaluation = if takes_moments(&job.terms, tol) {
+            MOMENTS_WORK
+        } else {
+            nl + 1.0
+        };
+        typical_evaluations(&job.surface.roughness) * per_evaluation + samples * KEY_WORK
     });
     let work_of = |geometries: &[f64]| work_of(geometries) + sky_work;
     let mut work = work_of(&vec![samples; points.len()]);

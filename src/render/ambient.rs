@@ -67,13 +67,28 @@ pub struct AmbientPlan {
     pub tolerance: f64,
 }
 
+/// What one evaluation of a sky's integrand costs in the work limit's units
+/// (one wavelength of one evaluation on the slowest path) when it takes F's
+/// moments: the light's direction, the lobe and 33 Chebyshev terms, about
+/// 0.8 µs a thread (an isotropic gold table of 590,000 evaluations took
+/// 0.48 s on two threads, release build, the 2-core Xeon of BENCHMARKS.md).
+pub const MOMENTS_WORK: f64 = 16.0;
+
+/// The tolerance each of a table's integrals is taken to, for `tolerance`
+/// of the table.
+pub fn integral_tolerance(tolerance: f64) -> f64 {
+    tolerance / 8.0
+}
+
 /// The BRDF evaluations a sky's table over `roughness` typically takes (for
-/// the work limit, per wavelength): about 65 views, times K + 1 stroke
+/// the work limit, times [`MOMENTS_WORK`] or the wavelengths): about 65 views, times K + 1 stroke
 /// azimuths for brushed metal (K about 2 m_max/m_min rounded up to a power
 /// of two, from 4 to 32) plus the probes' 3 (2K + 1); each integral some
 /// 12,000 evaluations for isotropic roughness and 3,000 per azimuth panel
-/// (m_max/m_min of them, at least 8) for brushed (the tests' tables took
-/// 5,400 to 11,000 and 23,000 an integral).
+/// (m_max/m_min of them, at least 8) for brushed. Measured: gold under
+/// m = 0.1, 49 integrals of 12,000 evaluations; m∥, m⊥ = 0.08, 0.2: K = 8,
+/// 564 of 24,000; 0.04, 0.25: K = 16, 1,340 of 36,000; 0.02, 0.3: K = 32,
+/// 2,772 of 50,000.
 pub fn typical_evaluations(roughness: &Roughness) -> f64 {
     const VIEWS: f64 = 65.0;
     if roughness.is_isotropic() {
@@ -268,7 +283,7 @@ impl AmbientTable {
             ambient,
             surface: *surface,
             terms,
-            tolerance: tolerance / 8.0,
+            tolerance: integral_tolerance(tolerance),
             limits: *limits,
             cancel,
         };

@@ -49,8 +49,8 @@ const HORIZON_DEG: f64 = 90.0 - 1e-6;
 /// wavelength, and each U_k between M₀ and 3 M₀, so that a relative
 /// tolerance on it is one on M₀. The error that reaches ρ(λ) is then at most
 /// the moments' tolerance times (|a₀| + 5 Σ_k |a_k|)/min F_λ (the
-/// amplification the moments are integrated under), plus the fit's own
-/// bound, held below a quarter of the tolerance.
+/// amplification the moments are integrated under, to half the tolerance),
+/// plus the fit's own bound, held to the other half.
 struct MomentForm {
     fits: Vec<FresnelFit>,
     degree: usize,
@@ -66,7 +66,7 @@ impl MomentForm {
         let (n_v, indices) = terms.batch_parts()?;
         let fits = indices
             .iter()
-            .map(|&i| FresnelFit::new(i).filter(|f| f.rel_error_bound <= rel_tol / 4.0))
+            .map(|&i| FresnelFit::new(i).filter(|f| f.rel_error_bound <= rel_tol / 2.0))
             .collect::<Option<Vec<_>>>()?;
         let degree = fits.iter().map(FresnelFit::degree).max()?;
         let mut amplification = 1.0f64;
@@ -76,7 +76,7 @@ impl MomentForm {
             let least = (0..=64)
                 .map(|i| fit.eval(i as f32 / 64.0) as f64)
                 .fold(f64::INFINITY, f64::min);
-            if !(least > 0.0) {
+            if least.is_nan() || least <= 0.0 {
                 return None;
             }
             amplification = amplification.max(((a[0] as f64).abs() + 5.0 * tail) / least);
@@ -113,6 +113,13 @@ impl MomentForm {
                     .sum::<f64>();
         }
     }
+}
+
+/// Whether [`hemispherical_reflectance`] integrates `terms` at `rel_tol`
+/// through F's moments (one integral of D + 1 moments for every
+/// wavelength) rather than at each wavelength.
+pub fn takes_moments(terms: &SpectralTerms, rel_tol: f64) -> bool {
+    MomentForm::of(terms, rel_tol).is_some()
 }
 
 /// Writes ρ(E; λ) into `out` (one slot per wavelength of `terms`) for the
@@ -197,12 +204,12 @@ pub fn hemispherical_reflectance(
                         }
                     }
                 },
-                rel_tol / form.amplification,
+                rel_tol / (2.0 * form.amplification),
                 &mut moments,
             );
             form.reflectances(&moments, out);
             QuadratureReport {
-                estimated_rel_error: report.estimated_rel_error * form.amplification,
+                estimated_rel_error: 2.0 * report.estimated_rel_error * form.amplification,
                 ..report
             }
         }
