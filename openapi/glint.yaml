@@ -1488,6 +1488,35 @@ paths:
                   output:
                     color_space: display-p3
                     bit_depth: 16
+              sphere-under-a-sky:
+                summary: A varnished gold sphere under one lamp and a uniform sky of a fifth of its irradiance (radiance 0.2/π)
+                value:
+                  material:
+                    metal: au
+                  roughness:
+                    m: 0.1
+                  varnish:
+                    index: 1.5
+                  object:
+                    type: sphere
+                    radius: 50
+                    center: [0, 0, 0]
+                  camera:
+                    projection: perspective
+                    position: [0, -300, 100]
+                    look_at: [0, 0, 0]
+                    up: [0, 0, 1]
+                    fov_deg: 25
+                    width: 48
+                    height: 48
+                  lights:
+                    - type: directional
+                      direction: [1, -1, 1]
+                      irradiance: 1
+                      illuminant: D50
+                  ambient:
+                    radiance: 0.0637
+                    illuminant: D65
       responses:
         '401':
           $ref: '#/components/responses/Unauthorized'
