@@ -1367,9 +1367,11 @@ paths:
         Y = 100). ρ depends on the view's angle θ from the normal and, for
         brushed metal, on the strokes' azimuth relative to the view's; the
         render tabulates it once (the plan's `ambient`) and interpolates,
-        within the `tolerance` relative to the table's largest value. Not
-        with an `artwork` (refused). Otherwise the metal is rendered without
-        an environment: no shadows (one convex object), no interreflections.
+        within the `tolerance` relative to the table's largest value; with
+        an `artwork`, one table per overprint of its mapped inks, mixed at
+        each sample by the Demichel areas of its coverages (ρ is linear in
+        them). Otherwise the metal is rendered without an environment: no
+        shadows (one convex object), no interreflections.
 
         **Answers.** PNG by default (`image/png`, or `?format=png`): RGBA,
         alpha the fraction of the pixel's samples that met the object
@@ -3780,7 +3782,7 @@ components:
             irradiance units per steradian (1/π lights a white Lambertian
             surface as a light of irradiance 1 facing it does), with its
             illuminant (D50 by default). Radiance 0 or an absent member: no
-            sky. Not with an `artwork` (422).
+            sky.
           additionalProperties: false
           properties:
             radiance:
@@ -3929,6 +3931,7 @@ components:
             interpolation to half of it.
           properties:
             radiance: {type: number}
+            tables: {type: integer, description: '1, or with an artwork one per overprint of its mapped inks (2^k for k maps); the counts below are their sums, the nodes their largest.'}
             view_nodes: {type: integer}
             stroke_nodes: {type: integer, description: '1 for isotropic roughness.'}
             integrals: {type: integer, description: 'Hemisphere integrals computed, the table''s and the probes''.'}

@@ -636,42 +636,56 @@ async fn an_artworks_coverage_maps_mix_each_pixels_overprints() {
         "cyan": grey_png(&[0, 255], 2, false),
         "white": format!("data:image/png;base64,{}", grey_png(&[49151, 65535], 1, true)),
     });
-    let (status, _, plan, bytes) = render(&app, &request, "?format=npy").await;
-    assert_eq!(status, 200, "{}", String::from_utf8_lossy(&bytes));
-    let (_, xyz) = npy(&bytes);
-    // Four quadrants, four combinations, one geometry: four evaluations.
-    assert_eq!(plan["coverage_combinations"], 4);
-    assert_eq!(plan["evaluations"], 4);
-    let y = |row: usize, col: usize| xyz[(row * 8 + col) * 3 + 1];
-    // The same pixels with each quadrant's coverages given as constants.
-    let constant = |cyan: f64, white: f64| {
-        let mut r = request.clone();
-        r.as_object_mut().unwrap().remove("artwork");
-        r["print"]["inks"][0]["coverage"] = json!(cyan);
-        r["print"]["inks"][1]["coverage"] = json!(white);
-        let app = &app;
-        async move {
-            let (_, _, _, bytes) = render(app, &r, "?format=npy").await;
-            npy(&bytes).1[1]
+    // Without a sky, then with one: its tables, one per overprint of the
+    // mapped inks, mixed by each pixel's areas, against the sky over the
+    // same coverages given as constants (each table to its tolerance).
+    for sky in [None, Some(0.1)] {
+        let mut request = request.clone();
+        if let Some(radiance) = sky {
+            // Eight tables in all (four here, one a constant below): at a
+            // tolerance of 1e-3, for the test's time.
+            request["ambient"] = json!({"radiance": radiance});
+            request["tolerance"] = json!(1e-3);
         }
-    };
-    // Top of the picture is the plate's top (v = 1, the map's row 0); left
-    // is the plate's −tangent side (u = 0).
-    let quarter = 1.0 - 49151.0 / 65535.0;
-    for (row, col, cyan, white) in [
-        (1, 1, 1.0, quarter),
-        (1, 6, 0.0, quarter),
-        (6, 1, 1.0, 0.0),
-        (6, 6, 0.0, 0.0),
-    ] {
-        let expected = constant(cyan, white).await;
-        let got = y(row, col);
-        assert!(
-            (got - expected).abs() <= 1e-6 * expected,
-            "({row}, {col}): {got} vs {expected}"
-        );
+        let (status, _, plan, bytes) = render(&app, &request, "?format=npy").await;
+        assert_eq!(status, 200, "{}", String::from_utf8_lossy(&bytes));
+        let (_, xyz) = npy(&bytes);
+        // Four quadrants, four combinations, one geometry: four evaluations.
+        assert_eq!(plan["coverage_combinations"], 4);
+        assert_eq!(plan["evaluations"], 4);
+        assert_eq!(plan["ambient"]["tables"].as_u64(), sky.map(|_| 4));
+        let y = |row: usize, col: usize| xyz[(row * 8 + col) * 3 + 1];
+        // The same pixels with each quadrant's coverages given as constants.
+        let constant = |cyan: f64, white: f64| {
+            let mut r = request.clone();
+            r.as_object_mut().unwrap().remove("artwork");
+            r["print"]["inks"][0]["coverage"] = json!(cyan);
+            r["print"]["inks"][1]["coverage"] = json!(white);
+            let app = &app;
+            async move {
+                let (_, _, _, bytes) = render(app, &r, "?format=npy").await;
+                npy(&bytes).1[1]
+            }
+        };
+        // Top of the picture is the plate's top (v = 1, the map's row 0); left
+        // is the plate's −tangent side (u = 0).
+        let quarter = 1.0 - 49151.0 / 65535.0;
+        for (row, col, cyan, white) in [
+            (1, 1, 1.0, quarter),
+            (1, 6, 0.0, quarter),
+            (6, 1, 1.0, 0.0),
+            (6, 6, 0.0, 0.0),
+        ] {
+            let expected = constant(cyan, white).await;
+            let got = y(row, col);
+            let allowed = if sky.is_some() { 1e-3 } else { 1e-6 };
+            assert!(
+                (got - expected).abs() <= allowed * expected,
+                "({row}, {col}), sky {sky:?}: {got} vs {expected}"
+            );
+        }
+        assert!(y(6, 1) < y(6, 6), "the ink darkens the metal");
     }
-    assert!(y(6, 1) < y(6, 6), "the ink darkens the metal");
     // Refusals: an unknown ink, not base64, not greyscale, no print.
     for (artwork, field) in [
         (

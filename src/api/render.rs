@@ -598,12 +598,6 @@ pub fn parse_render(
         .get("artwork")
         .map(|v| parse_artwork(v, &scene.coating.ink_names()))
         .transpose()?;
-    if artwork.is_some() && sky.is_some() {
-        return Err(ApiError::invalid(
-            "ambient.radiance",
-            "a sky over an artwork's coverage maps is not supported: give the ambient radiance 0, or print the inks at their own coverages without an artwork",
-        ));
-    }
     let ambient = match sky {
         Some((radiance, illuminant)) => Some(Ambient {
             radiance,
@@ -653,7 +647,12 @@ pub fn parse_render(
         } else {
             nl + 1.0
         };
-        typical_evaluations(&job.surface.roughness) * per_evaluation + samples * KEY_WORK
+        // With an artwork, a table per overprint of its mapped inks.
+        let tables = job
+            .artwork
+            .as_ref()
+            .map_or(1.0, |a| (1u64 << a.maps.len()) as f64);
+        tables * typical_evaluations(&job.surface.roughness) * per_evaluation + samples * KEY_WORK
     });
     let work_of = |geometries: &[f64]| work_of(geometries) + sky_work;
     let mut work = work_of(&vec![samples; points.len()]);

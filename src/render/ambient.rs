@@ -61,6 +61,8 @@ pub struct AmbientPlan {
     pub evaluations: usize,
     /// Whether every integral met the tolerance and every piece its test.
     pub converged: bool,
+    /// Tables: 1, or with an artwork one per overprint of its mapped inks.
+    pub tables: usize,
     /// The tolerance the table meets, relative to its largest value (the
     /// request's: an eighth of it for each integral, half for the
     /// interpolation).
@@ -290,6 +292,7 @@ impl AmbientTable {
         let mut plan = AmbientPlan {
             radiance: ambient.radiance,
             converged: true,
+            tables: 1,
             tolerance,
             ..AmbientPlan::default()
         };

@@ -138,7 +138,7 @@ pub struct RenderJob {
     pub terms: Arc<SpectralTerms>,
     /// The lights, at least one.
     pub lights: Vec<RenderLight>,
-    /// A uniform sky over the scene, if any (not with an artwork).
+    /// A uniform sky over the scene, if any.
     pub ambient: Option<Ambient>,
     /// Relative tolerance of the extended lights' integrals.
     pub tolerance: f64,
@@ -249,10 +249,67 @@ type Levels = [u16; crate::model::print::MAX_INKS];
 /// pixel, and the sky's XYZ at each of them that sees it, with its pixel.
 type KeyedRow = (Vec<(usize, Key, f64)>, Vec<usize>, Vec<(usize, [f64; 3])>);
 
-/// Called with (pixel, [θ, Δ]) for each sample that sees the sky's
-/// reflection: the view's angle from the normal and the strokes' azimuth
-/// from the view's, degrees.
-type SkyView<'a> = &'a mut dyn FnMut(usize, [f64; 2]);
+/// Called with (pixel, [θ, Δ], the coverage maps' levels) for each sample
+/// that sees the sky's reflection: the view's angle from the normal and the
+/// strokes' azimuth from the view's, degrees.
+type SkyView<'a> = &'a mut dyn FnMut(usize, [f64; 2], &Levels);
+
+/// The sky's tables: one, or with an artwork one per overprint of its
+/// mapped inks (each at full coverage or none, the other inks at their own),
+/// which a sample mixes by the Demichel areas of its coverages — the BRDF,
+/// and so ρ, is linear in them (docs/model.md §4.2), and R_s is in every
+/// table with areas summing to 1.
+struct Sky<'a> {
+    /// Table `mask`: the overprint of the mapped inks whose bits are set.
+    tables: Vec<AmbientTable>,
+    artwork: Option<&'a Artwork>,
+}
+
+impl Sky<'_> {
+    /// XYZ of the sky towards (θ, Δ) where the maps read `levels`.
+    fn xyz(&self, angles: [f64; 2], levels: &Levels) -> [f64; 3] {
+        let Some(artwork) = self.artwork else {
+            return self.tables[0].xyz(angles[0], angles[1]);
+        };
+        let mut out = [0.0; 3];
+        for (mask, table) in self.tables.iter().enumerate() {
+            let area: f64 = artwork
+                .maps
+                .iter()
+                .enumerate()
+                .map(|(bit, (ink, map))| {
+                    let c = map.coverage(levels[*ink]);
+                    if mask & (1 << bit) != 0 {
+                        c
+                    } else {
+                        1.0 - c
+                    }
+                })
+                .product();
+            if area > 0.0 {
+                let v = table.xyz(angles[0], angles[1]);
+                for k in 0..3 {
+                    out[k] += area * v[k];
+                }
+            }
+        }
+        out
+    }
+
+    /// What the tables took, together.
+    fn plan(&self) -> AmbientPlan {
+        let mut plan = self.tables[0].plan.clone();
+        for t in &self.tables[1..] {
+            plan.view_nodes = plan.view_nodes.max(t.plan.view_nodes);
+            plan.stroke_nodes = plan.stroke_nodes.max(t.plan.stroke_nodes);
+            plan.integrals += t.plan.integrals;
+            plan.evaluations += t.plan.evaluations;
+            plan.converged &= t.plan.converged;
+        }
+        plan.tables = self.tables.len();
+        plan
+    }
+}
 
 /// Rows per tile: the samples of a tile are keyed, their new geometries
 /// evaluated, then accumulated, so that memory follows the tile, not the
@@ -490,14 +547,7 @@ impl RenderJob {
                 Some("the lights with an angular size are integrated exactly; the others' geometries go through the fast path");
         }
         let sky = match &self.ambient {
-            Some(ambient) => Some(AmbientTable::new(
-                ambient,
-                &self.surface,
-                &self.terms,
-                self.tolerance,
-                &self.limits,
-                cancel,
-            )?),
+            Some(ambient) => Some(self.sky(ambient, cancel)?),
             None => None,
         };
         let mut recomputed = 0;
@@ -520,8 +570,8 @@ impl RenderJob {
                             y,
                             &offsets,
                             |record| records.push(record),
-                            Some(&mut |pixel, [theta, delta]| {
-                                seen.push((pixel, table.xyz(theta, delta)))
+                            Some(&mut |pixel, angles, levels| {
+                                seen.push((pixel, table.xyz(angles, levels)))
                             }),
                         ),
                         None => self.key_row(y, &offsets, |record| records.push(record), None),
@@ -646,7 +696,7 @@ impl RenderJob {
             plan.fast = Some(FastPlan::of(scene, recomputed));
         }
         plan.shared_geometries = plan.lit_samples - plan.evaluations;
-        plan.ambient = sky.map(|table| table.plan);
+        plan.ambient = sky.map(|sky| sky.plan());
         plan.coverage_combinations = self.artwork.as_ref().map(|_| combinations);
         plan.compute_ms = started.elapsed().as_secs_f64() * 1e3;
         Ok(RenderOutput {
@@ -681,6 +731,13 @@ impl RenderJob {
                 };
                 *hits += 1;
                 let view = scale(direction, -1.0);
+                let mut levels: Levels = [0; crate::model::print::MAX_INKS];
+                if let Some(artwork) = &self.artwork {
+                    let uv = self.object.surface_uv(&hit);
+                    for (ink, map) in &artwork.maps {
+                        levels[*ink] = map.level_at(uv);
+                    }
+                }
                 if let Some(sky) = sky.as_mut() {
                     let cos_view = dot(view, hit.normal);
                     if cos_view > 0.0 {
@@ -694,14 +751,11 @@ impl RenderJob {
                             view,
                             self.stroke_azimuth_deg,
                         );
-                        sky(y * w + x, [a.observation_deg, a.stroke_azimuth_deg]);
-                    }
-                }
-                let mut levels: Levels = [0; crate::model::print::MAX_INKS];
-                if let Some(artwork) = &self.artwork {
-                    let uv = self.object.surface_uv(&hit);
-                    for (ink, map) in &artwork.maps {
-                        levels[*ink] = map.level_at(uv);
+                        sky(
+                            y * w + x,
+                            [a.observation_deg, a.stroke_azimuth_deg],
+                            &levels,
+                        );
                     }
                 }
                 for (l, light) in self.lights.iter().enumerate() {
@@ -766,6 +820,41 @@ impl RenderJob {
             per_light[key.light as usize] += 1;
         }
         Ok(per_light)
+    }
+
+    /// The sky's tables ([`Sky`]).
+    fn sky(&self, ambient: &Ambient, cancel: &AtomicBool) -> Result<Sky<'_>, Cancelled> {
+        let table = |terms: &SpectralTerms| {
+            AmbientTable::new(
+                ambient,
+                &self.surface,
+                terms,
+                self.tolerance,
+                &self.limits,
+                cancel,
+            )
+        };
+        let (Some(artwork), Some(overlay)) = (&self.artwork, self.terms.overlay()) else {
+            return Ok(Sky {
+                tables: vec![table(&self.terms)?],
+                artwork: None,
+            });
+        };
+        let mut tables = Vec::with_capacity(1 << artwork.maps.len());
+        for mask in 0..1usize << artwork.maps.len() {
+            let mut coverages = overlay.coverages();
+            for (bit, (ink, _)) in artwork.maps.iter().enumerate() {
+                coverages[*ink] = if mask & (1 << bit) != 0 { 1.0 } else { 0.0 };
+            }
+            let terms = (*self.terms)
+                .clone()
+                .with_overlay(Some(overlay.with_coverages(&coverages)));
+            tables.push(table(&terms)?);
+        }
+        Ok(Sky {
+            tables,
+            artwork: Some(artwork),
+        })
     }
 
     /// The spectral terms with the print's coverages at `levels` of the
