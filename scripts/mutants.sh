@@ -21,6 +21,10 @@
 #                                              of mutants.out/DIRS (default shard-*)
 #   scripts/mutants.sh missed [DIRS]           every missed mutant of those runs
 #
+# With TESTS=NAME set, run and rerun run only the unit tests whose names
+# contain NAME (`cargo test --lib NAME`): for a new file whose own tests are
+# the ones that must catch its mutants, when the whole unit suite is slow.
+#
 # FILE defaults to every file of src/model and src/color. Example, two shards
 # in the background on a 2-core machine, then the summary:
 #   scripts/mutants.sh run 0 2 & scripts/mutants.sh run 1 2 & wait; scripts/mutants.sh merge
@@ -59,6 +63,7 @@ case "${1:-}" in
     # holding one; 60 s is a dozen times the unit tests' own time.
     cargo mutants --no-shuffle --profile mutants --shard "$k/$n" "${args[@]}" \
       --output "$OUT/shard-$k" --sharding round-robin --timeout 60 --build-timeout 600 --cargo-arg=--lib \
+      ${TESTS:+-- "$TESTS"} \
       || true   # cargo-mutants exits non-zero when a mutant is missed
     ;;
   rerun)
@@ -76,6 +81,7 @@ case "${1:-}" in
     mkdir -p "$OUT"
     cargo mutants --no-shuffle --profile mutants --shard "$k/$n" "${args[@]}" \
       --output "$OUT/${RERUN_NAME:-rerun}-$k" --sharding round-robin --timeout 60 --build-timeout 600 --cargo-arg=--lib \
+      ${TESTS:+-- "$TESTS"} \
       || true
     ;;
   sample)
@@ -107,7 +113,7 @@ case "${1:-}" in
     cat "$OUT"/$dirs/mutants.out/missed.txt 2>/dev/null | sort -t: -k1,1 -k2,2n
     ;;
   *)
-    sed -n '2,26p' "$0"
+    sed -n '2,30p' "$0"
     exit 2
     ;;
 esac

@@ -34,11 +34,6 @@ const POLAR_PANELS: usize = 6;
 /// the integrand even in β).
 const AZIMUTH_PANELS: usize = 4;
 
-/// Views closer to the horizon are taken at it: ρ there is within 10⁻⁶ of
-/// its limit (gold under m = 0.05 moves by 4·10⁻⁷ from 89.99999° to
-/// 89.999999°).
-const HORIZON_DEG: f64 = 90.0 - 1e-6;
-
 /// ρ's integral through F's fits, where every wavelength has the same lobe
 /// (bare metal or a constant varnish, nothing printed over it) and a fit
 /// of F (MODEL.md's F is smooth in c = cos χ: [`FresnelFit`]). With
@@ -137,9 +132,6 @@ pub fn hemispherical_reflectance(
     out: &mut [f64],
 ) -> QuadratureReport {
     out.iter_mut().for_each(|v| *v = 0.0);
-    // At the horizon itself, the limit from above (a view exactly along it
-    // has cos θ = 0, where the lobe's 1/cos θ and G's cos θ meet).
-    let observation_deg = observation_deg.min(HORIZON_DEG);
     let (sin_theta, cos_theta) = sin_cos_polar_deg(observation_deg);
     let roughness = &surface.roughness;
     let w = (2.0 * roughness.m_min()).clamp(1e-12, 1.0);
