@@ -15,7 +15,7 @@ use crate::color::tristimulus::{integrate_weights, Illuminant, Method};
 use crate::color::viewing::default_color_grid;
 use crate::formats::npy::npy_array_of;
 use crate::formats::png::png_rgba;
-use crate::model::light::ambient::takes_moments;
+use crate::model::light::ambient::Hemisphere;
 use crate::model::light::typical_evaluations;
 use crate::model::{ExtendedMethod, ExtendedSource, Geometry, Light, Weighting};
 use crate::render::camera::{Camera, Projection};
@@ -642,7 +642,7 @@ pub fn parse_render(
     let sky_work = job.ambient.as_ref().map_or(0.0, |_| {
         use crate::render::ambient::{integral_tolerance, typical_evaluations, MOMENTS_WORK};
         let tol = integral_tolerance(job.tolerance);
-        let per_evaluation = if takes_moments(&job.terms, tol) {
+        let per_evaluation = if Hemisphere::new(&job.terms, tol, &job.limits).takes_moments() {
             MOMENTS_WORK
         } else {
             nl + 1.0

@@ -33,7 +33,7 @@ use rayon::prelude::*;
 
 use super::Cancelled;
 use crate::color::tristimulus::TristimulusWeights;
-use crate::model::light::ambient::hemispherical_reflectance;
+use crate::model::light::ambient::Hemisphere;
 use crate::model::{QuadratureLimits, Roughness, SpectralTerms, Surface};
 
 /// A uniform sky over the scene.
@@ -118,8 +118,7 @@ const PROBE_VIEWS_DEG: [f64; 3] = [30.0, 60.0, 80.0];
 /// view-major.
 #[derive(Debug, Clone)]
 pub struct AmbientTable {
-    /// View nodes, ascending; piece i is nodes 2i, 2i + 1 (its middle),
-    /// 2i + 2.
+    /// View nodes, ascending; piece i is nodes 4i to 4i + 4.
     theta: Vec<f64>,
     /// K + 1.
     strokes: usize,
@@ -132,9 +131,7 @@ pub struct AmbientTable {
 struct Integrals<'a> {
     ambient: &'a Ambient,
     surface: Surface,
-    terms: &'a SpectralTerms,
-    tolerance: f64,
-    limits: QuadratureLimits,
+    hemisphere: Hemisphere<'a>,
     cancel: &'a AtomicBool,
 }
 
@@ -147,16 +144,10 @@ impl Integrals<'_> {
             roughness: Roughness::anisotropic(r.m_par(), r.m_perp(), delta).unwrap_or(r),
             ..self.surface
         };
-        let mut rho = vec![0.0; self.terms.len()];
-        let report = hemispherical_reflectance(
-            theta,
-            &surface,
-            self.terms,
-            self.tolerance,
-            &self.limits,
-            self.cancel,
-            &mut rho,
-        );
+        let mut rho = vec![0.0; self.hemisphere.wavelengths()];
+        let report = self
+            .hemisphere
+            .reflectance(theta, &surface, self.cancel, &mut rho);
         let scale = PI * self.ambient.radiance;
         rho.iter_mut().for_each(|v| *v *= scale);
         (
@@ -284,9 +275,7 @@ impl AmbientTable {
         let integrals = Integrals {
             ambient,
             surface: *surface,
-            terms,
-            tolerance: integral_tolerance(tolerance),
-            limits: *limits,
+            hemisphere: Hemisphere::new(terms, integral_tolerance(tolerance), limits),
             cancel,
         };
         let mut plan = AmbientPlan {
@@ -471,6 +460,7 @@ impl AmbientTable {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::light::ambient::hemispherical_reflectance;
     use crate::model::{IndexSamples, Model, Varnish, VarnishIndex};
 
     /// The Chebyshev–Lobatto interpolant of degree K reproduces every

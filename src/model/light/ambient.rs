@@ -110,18 +110,12 @@ impl MomentForm {
     }
 }
 
-/// Whether [`hemispherical_reflectance`] integrates `terms` at `rel_tol`
-/// through F's moments (one integral of D + 1 moments for every
-/// wavelength) rather than at each wavelength.
-pub fn takes_moments(terms: &SpectralTerms, rel_tol: f64) -> bool {
-    MomentForm::of(terms, rel_tol).is_some()
-}
-
 /// Writes ρ(E; λ) into `out` (one slot per wavelength of `terms`) for the
 /// view at observation `observation_deg` ∈ [0°, 90°] and azimuth 0, the
 /// strokes of `surface.roughness` at their azimuth relative to the view; the
 /// integral converged to `rel_tol` within `limits.max_panels_2d` panels per
-/// dimension, stopping (unconverged) when `cancel` is set.
+/// dimension, stopping (unconverged) when `cancel` is set. For many views,
+/// [`Hemisphere`] makes F's fits once.
 pub fn hemispherical_reflectance(
     observation_deg: f64,
     surface: &Surface,
@@ -131,97 +125,142 @@ pub fn hemispherical_reflectance(
     cancel: &AtomicBool,
     out: &mut [f64],
 ) -> QuadratureReport {
-    out.iter_mut().for_each(|v| *v = 0.0);
-    let (sin_theta, cos_theta) = sin_cos_polar_deg(observation_deg);
-    let roughness = &surface.roughness;
-    let w = (2.0 * roughness.m_min()).clamp(1e-12, 1.0);
-    // The light at (β, u) as the pair it makes with E, and its weight
-    // cos ψ dω/(dβ du); `None` where it is at the horizon.
-    let light = |beta: f64, u: f64| -> Option<(Pair, f64)> {
-        let (sin_beta, cos_beta) = beta.sin_cos();
-        let b = sin_theta * cos_beta;
-        let t_h = cos_theta.atan2(b);
-        let l = (t_h / w).ln_1p();
-        let t = w * (u * l).exp_m1();
-        let sin_t = t.sin();
-        let half = (0.5 * t).sin();
-        let cos_light = (cos_theta.hypot(b) * (t_h - t).sin()).max(0.0);
-        let pair = Pair {
-            h: [
-                2.0 * sin_theta * half * half - sin_t * cos_beta * cos_theta,
-                sin_t * sin_beta,
-                cos_light + cos_theta,
-            ],
-            cos_light,
-            cos_view: cos_theta,
-        };
-        // dω = sin t dt dβ, dt = ℓ (t + w) du; the cosine of the light.
-        let weight = cos_light * sin_t * l * (t + w);
-        (weight > 0.0).then_some((pair, weight))
-    };
-    // Isotropic roughness is symmetric about the plane of E and N: half the
-    // azimuths, twice. Brushed: the whole circle, in as many panels as the
-    // lobe is elongated (its azimuthal width is about m_min/m_max radians;
-    // 15 points a panel then see it, and the adaptivity resolves it).
-    let (beta0, symmetric_factor, beta_panels) = if roughness.is_isotropic() {
-        (0.0, 2.0, AZIMUTH_PANELS)
-    } else {
-        let ratio = roughness.m_par().max(roughness.m_perp()) / roughness.m_min();
-        let panels = ratio.ceil().min(limits.max_panels_2d as f64) as usize;
-        (-PI, 1.0, panels.max(2 * AZIMUTH_PANELS))
-    };
-    let integrate = |f: &dyn Fn(f64, f64, &mut [f64]), tol: f64, o: &mut [f64]| {
-        integrate_2d(
-            f,
-            (beta0, PI, beta_panels),
-            (0.0, 1.0, POLAR_PANELS),
-            tol,
-            limits.max_panels_2d,
-            cancel,
-            o,
-        )
-    };
-    let report = match MomentForm::of(terms, rel_tol) {
-        // One lobe per geometry: F's Chebyshev moments of the lobe, for
-        // every wavelength at once.
-        Some(form) => {
-            let mut moments = vec![0.0; form.degree + 1];
-            let report = integrate(
-                &|beta, u, o| {
-                    if let Some((pair, weight)) = light(beta, u) {
-                        if let Some(lobe) =
-                            crate::model::lobe(&pair, roughness, surface.model, form.n_v)
-                        {
-                            form.add(weight * lobe.scale, lobe.cos_chi, o);
-                        }
-                    }
-                },
-                rel_tol / (2.0 * form.amplification),
-                &mut moments,
-            );
-            form.reflectances(&moments, out);
-            QuadratureReport {
-                estimated_rel_error: 2.0 * report.estimated_rel_error * form.amplification,
-                ..report
-            }
-        }
-        None => integrate(
-            &|beta, u, o| {
-                if let Some((pair, weight)) = light(beta, u) {
-                    terms.accumulate(&pair, roughness, surface.model, weight, o);
-                }
-            },
+    Hemisphere::new(terms, rel_tol, limits).reflectance(observation_deg, surface, cancel, out)
+}
+
+/// [`hemispherical_reflectance`] prepared for `terms` at a tolerance: F's
+/// moments' form, where it applies, made once for every view.
+pub struct Hemisphere<'a> {
+    terms: &'a SpectralTerms,
+    rel_tol: f64,
+    limits: QuadratureLimits,
+    moments: Option<MomentForm>,
+}
+
+impl<'a> Hemisphere<'a> {
+    /// The integral over `terms` to `rel_tol` within `limits`.
+    pub fn new(terms: &'a SpectralTerms, rel_tol: f64, limits: &QuadratureLimits) -> Self {
+        Hemisphere {
+            terms,
             rel_tol,
-            out,
-        ),
-    };
-    out.iter_mut().for_each(|v| *v *= symmetric_factor);
-    if let Some(varnish) = &surface.varnish {
-        for (o, &lambda) in out.iter_mut().zip(&terms.wavelengths_nm) {
-            *o += varnish.specular_reflectance(cos_theta, lambda);
+            limits: *limits,
+            moments: MomentForm::of(terms, rel_tol),
         }
     }
-    report
+
+    /// The wavelengths of its terms, the slots of [`Self::reflectance`]'s
+    /// `out`.
+    pub fn wavelengths(&self) -> usize {
+        self.terms.len()
+    }
+
+    /// Whether it integrates F's moments (one integral of D + 1 moments for
+    /// every wavelength) rather than each wavelength.
+    pub fn takes_moments(&self) -> bool {
+        self.moments.is_some()
+    }
+
+    /// [`hemispherical_reflectance`] towards `observation_deg`.
+    pub fn reflectance(
+        &self,
+        observation_deg: f64,
+        surface: &Surface,
+        cancel: &AtomicBool,
+        out: &mut [f64],
+    ) -> QuadratureReport {
+        let (terms, rel_tol, limits) = (self.terms, self.rel_tol, &self.limits);
+        out.iter_mut().for_each(|v| *v = 0.0);
+        let (sin_theta, cos_theta) = sin_cos_polar_deg(observation_deg);
+        let roughness = &surface.roughness;
+        let w = (2.0 * roughness.m_min()).clamp(1e-12, 1.0);
+        // The light at (β, u) as the pair it makes with E, and its weight
+        // cos ψ dω/(dβ du); `None` where it is at the horizon.
+        let light = |beta: f64, u: f64| -> Option<(Pair, f64)> {
+            let (sin_beta, cos_beta) = beta.sin_cos();
+            let b = sin_theta * cos_beta;
+            let t_h = cos_theta.atan2(b);
+            let l = (t_h / w).ln_1p();
+            let t = w * (u * l).exp_m1();
+            let sin_t = t.sin();
+            let half = (0.5 * t).sin();
+            let cos_light = (cos_theta.hypot(b) * (t_h - t).sin()).max(0.0);
+            let pair = Pair {
+                h: [
+                    2.0 * sin_theta * half * half - sin_t * cos_beta * cos_theta,
+                    sin_t * sin_beta,
+                    cos_light + cos_theta,
+                ],
+                cos_light,
+                cos_view: cos_theta,
+            };
+            // dω = sin t dt dβ, dt = ℓ (t + w) du; the cosine of the light.
+            let weight = cos_light * sin_t * l * (t + w);
+            (weight > 0.0).then_some((pair, weight))
+        };
+        // Isotropic roughness is symmetric about the plane of E and N: half the
+        // azimuths, twice. Brushed: the whole circle, in as many panels as the
+        // lobe is elongated (its azimuthal width is about m_min/m_max radians;
+        // 15 points a panel then see it, and the adaptivity resolves it).
+        let (beta0, symmetric_factor, beta_panels) = if roughness.is_isotropic() {
+            (0.0, 2.0, AZIMUTH_PANELS)
+        } else {
+            let ratio = roughness.m_par().max(roughness.m_perp()) / roughness.m_min();
+            let panels = ratio.ceil().min(limits.max_panels_2d as f64) as usize;
+            (-PI, 1.0, panels.max(2 * AZIMUTH_PANELS))
+        };
+        let integrate = |f: &dyn Fn(f64, f64, &mut [f64]), tol: f64, o: &mut [f64]| {
+            integrate_2d(
+                f,
+                (beta0, PI, beta_panels),
+                (0.0, 1.0, POLAR_PANELS),
+                tol,
+                limits.max_panels_2d,
+                cancel,
+                o,
+            )
+        };
+        let report = match &self.moments {
+            // One lobe per geometry: F's Chebyshev moments of the lobe, for
+            // every wavelength at once.
+            Some(form) => {
+                let mut moments = vec![0.0; form.degree + 1];
+                let report = integrate(
+                    &|beta, u, o| {
+                        if let Some((pair, weight)) = light(beta, u) {
+                            if let Some(lobe) =
+                                crate::model::lobe(&pair, roughness, surface.model, form.n_v)
+                            {
+                                form.add(weight * lobe.scale, lobe.cos_chi, o);
+                            }
+                        }
+                    },
+                    rel_tol / (2.0 * form.amplification),
+                    &mut moments,
+                );
+                form.reflectances(&moments, out);
+                QuadratureReport {
+                    estimated_rel_error: 2.0 * report.estimated_rel_error * form.amplification,
+                    ..report
+                }
+            }
+            None => integrate(
+                &|beta, u, o| {
+                    if let Some((pair, weight)) = light(beta, u) {
+                        terms.accumulate(&pair, roughness, surface.model, weight, o);
+                    }
+                },
+                rel_tol,
+                out,
+            ),
+        };
+        out.iter_mut().for_each(|v| *v *= symmetric_factor);
+        if let Some(varnish) = &surface.varnish {
+            for (o, &lambda) in out.iter_mut().zip(&terms.wavelengths_nm) {
+                *o += varnish.specular_reflectance(cos_theta, lambda);
+            }
+        }
+        report
+    }
 }
 
 #[cfg(test)]
