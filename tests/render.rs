@@ -83,6 +83,21 @@ fn png(bytes: &[u8]) -> (png::OutputInfo, Vec<u8>, Vec<[u8; 4]>) {
     (info, buf, chunks)
 }
 
+/// D65's white XYZ as /v1/color gives it (on the grid a render with D65
+/// lights takes).
+async fn d65_white(c: &impl Client) -> Vec<f64> {
+    let (_, color) = c
+        .post(
+            "/v1/color",
+            &json!({"material": {"metal": "al"}, "roughness": {"m": 0.3}, "illuminant": "D65",
+                    "geometry": [{"incidence_deg": 0, "observation_deg": 0}]}),
+        )
+        .await;
+    (0..3)
+        .map(|k| color["white_xyz"][k].as_f64().unwrap())
+        .collect()
+}
+
 #[tokio::test]
 async fn a_white_lambertian_plate_facing_the_light_is_the_illuminants_white_in_one_evaluation() {
     let app = app();
@@ -98,19 +113,7 @@ async fn a_white_lambertian_plate_facing_the_light_is_the_illuminants_white_in_o
     let (shape, xyz) = npy(&bytes);
     assert_eq!(shape, [12, 16, 3]);
     // The D65 white of /v1/color, on the same grid.
-    let (_, color) = app
-        .post(
-            "/v1/color",
-            &json!({"material": {"metal": "al"}, "roughness": {"m": 0.3}, "illuminant": "D65",
-                                    "geometry": [{"incidence_deg": 0, "observation_deg": 0}]}),
-        )
-        .await;
-    let d65: Vec<f64> = color["white_xyz"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect();
+    let d65 = d65_white(&app).await;
     assert!((d65[1] - 100.0).abs() < 1e-9);
     for px in xyz.chunks_exact(3) {
         for (got, want) in px.iter().zip(&d65) {
@@ -165,17 +168,7 @@ async fn a_sky_of_radiance_one_over_pi_lights_a_white_as_irradiance_one_does() {
         b["camera"]["position"] = json!([0, -100.0 * 3f64.sqrt(), 100]);
         b
     };
-    // D65's white on the render's grid, as /v1/color gives it.
-    let (_, color) = app
-        .post(
-            "/v1/color",
-            &json!({"material": {"metal": "al"}, "roughness": {"m": 0.3}, "illuminant": "D65",
-                    "geometry": [{"incidence_deg": 0, "observation_deg": 0}]}),
-        )
-        .await;
-    let d65: Vec<f64> = (0..3)
-        .map(|k| color["white_xyz"][k].as_f64().unwrap())
-        .collect();
+    let d65 = d65_white(&app).await;
     for (albedo, varnish) in [(0.8, None), (1.0, Some(1.5))] {
         let (status, _, plan, bytes) = render(&app, &sky(albedo, varnish), "?format=npy").await;
         assert_eq!(status, 200, "{}", String::from_utf8_lossy(&bytes));

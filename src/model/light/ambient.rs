@@ -110,6 +110,12 @@ impl MomentForm {
     }
 }
 
+/// Views closer to the horizon are taken at it: ρ there is within 10⁻⁶ of
+/// its limit (gold under m = 0.05 moves by 4·10⁻⁷ from 89.99999° to
+/// 89.999999°), where exactly at it the BRDF's 1/cos θ is not a number
+/// (bare metal's lobe is then 0, but a print's zero weight times it is not).
+const HORIZON_DEG: f64 = 90.0 - 1e-6;
+
 /// Writes ρ(E; λ) into `out` (one slot per wavelength of `terms`) for the
 /// view at observation `observation_deg` ∈ [0°, 90°] and azimuth 0, the
 /// strokes of `surface.roughness` at their azimuth relative to the view; the
@@ -169,6 +175,7 @@ impl<'a> Hemisphere<'a> {
         out: &mut [f64],
     ) -> QuadratureReport {
         let (terms, rel_tol, limits) = (self.terms, self.rel_tol, &self.limits);
+        let observation_deg = observation_deg.min(HORIZON_DEG);
         out.iter_mut().for_each(|v| *v = 0.0);
         let (sin_theta, cos_theta) = sin_cos_polar_deg(observation_deg);
         let roughness = &surface.roughness;
@@ -321,12 +328,13 @@ mod tests {
     }
 
     /// A Lambertian f = ρ/π reflects ∫ ρ/π cos ψ dω = ρ of a uniform sky,
-    /// at every view.
+    /// at every view, the horizon included (where the metal the white
+    /// hides has 1/cos θ = ∞).
     #[test]
     fn a_bare_white_reflects_its_albedo_of_the_sky() {
         let s = surface(Roughness::isotropic(0.05).unwrap(), None);
         let terms = white_over(metal(None), 0.8, 1.0);
-        for theta in [0.0, 30.0, 60.0, 85.0, 89.9] {
+        for theta in [0.0, 30.0, 60.0, 85.0, 89.9, 90.0] {
             let r = rho(theta, &s, &terms, 1e-6);
             assert!((r - 0.8).abs() <= 1e-6 * 0.8, "θ = {theta}: {r}");
         }
