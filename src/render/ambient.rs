@@ -587,11 +587,7 @@ mod tests {
                     worst = worst.max((got[1] - want).abs() / largest);
                 }
             }
-            assert!(
-                worst <= 2.0 * tol,
-                "{roughness:?}: {worst:e} ({:?})",
-                t.plan
-            );
+            assert!(worst <= tol, "{roughness:?}: {worst:e} ({:?})", t.plan);
         }
     }
 }
