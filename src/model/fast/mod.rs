@@ -176,6 +176,17 @@ fn negligible_below(largest_lower: f64) -> f32 {
     }
 }
 
+/// The smallest f32 at or above `x` (an upper bound stays one when it is
+/// rounded to f32; ∞ past f32's range).
+fn f32_at_or_above(x: f64) -> f32 {
+    let rounded = x as f32;
+    if (rounded as f64) < x {
+        rounded.next_up()
+    } else {
+        rounded
+    }
+}
+
 /// `upper` above the threshold; NaN (which never occurs: `upper` is finite
 /// or ∞) counts as above.
 #[inline(always)]
@@ -603,13 +614,7 @@ fn overlay_block(overlay: &Overlay, pairs: &[Pair], out: &mut [f64], upper: &mut
             let largest = row.iter().fold(0.0f64, |a, &v| a.max(v));
             lower = lower.max(largest * (1.0 - LANE_BUDGET));
         } else {
-            let bound = *up as f64 * m + w;
-            let rounded = bound as f32;
-            *up = if (rounded as f64) < bound {
-                rounded.next_up()
-            } else {
-                rounded
-            };
+            *up = f32_at_or_above(*up as f64 * m + w);
         }
     }
     lower

@@ -249,6 +249,28 @@ fn float32_keeps_the_promise_only_where_negligible_values_stay_normal() {
     assert!(!float32_keeps_promise(1e39));
 }
 
+/// An upper bound rounded to f32 stays one, and by at most one f32 step:
+/// x between two f32s (nearer the one below, nearer the one above), an
+/// f32 itself, just past f32's largest (which rounds to it), past its
+/// range.
+#[test]
+fn a_bound_is_rounded_up_to_f32() {
+    let one = 1.0f32;
+    for (x, want) in [
+        (1.0 + 2f64.powi(-30), one.next_up()),
+        (1.0 + 2f64.powi(-23) - 2f64.powi(-30), one.next_up()),
+        (1.0, one),
+        (0.0, 0.0),
+        (f32::MAX as f64, f32::MAX),
+        (f32::MAX as f64 * (1.0 + 1e-10), f32::INFINITY),
+        (1e39, f32::INFINITY),
+    ] {
+        let got = f32_at_or_above(x);
+        assert_eq!(got, want, "{x:e}");
+        assert!(got as f64 >= x, "{x:e}");
+    }
+}
+
 /// The f32 threshold decides exactly as the f64 comparison it replaces.
 #[test]
 fn the_f32_threshold_is_the_f64_comparison() {

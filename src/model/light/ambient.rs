@@ -472,6 +472,14 @@ mod tests {
             let s = surface(roughness, n_v);
             assert!(MomentForm::of(&terms, 1e-5).is_some());
             assert!(MomentForm::of(&terms, 1e-7).is_none());
+            // The fits take at most half the tolerance.
+            let (_, indices) = terms.batch_parts().unwrap();
+            let worst = indices
+                .iter()
+                .map(|&i| FresnelFit::new(i).unwrap().rel_error_bound)
+                .fold(0.0, f64::max);
+            assert!(MomentForm::of(&terms, 1.9 * worst).is_none());
+            assert!(MomentForm::of(&terms, 2.0 * worst).is_some());
             let never = AtomicBool::new(false);
             let limits = QuadratureLimits::default();
             for theta in [10.0, 70.0] {
