@@ -480,6 +480,20 @@ mod tests {
                 .fold(0.0, f64::max);
             assert!(MomentForm::of(&terms, 1.9 * worst).is_none());
             assert!(MomentForm::of(&terms, 2.0 * worst).is_some());
+            // The amplification, by its formula from each fit's coefficients
+            // and F's least value on [0, 1] (the exact F on 1001 points).
+            let want = indices
+                .iter()
+                .map(|&i| {
+                    let a = FresnelFit::new(i).unwrap().coefficients().map(f64::from);
+                    let least = (0..=1000)
+                        .map(|j| fresnel(j as f64 / 1000.0, i))
+                        .fold(f64::INFINITY, f64::min);
+                    (a[0].abs() + 5.0 * a[1..].iter().map(|c| c.abs()).sum::<f64>()) / least
+                })
+                .fold(1.0, f64::max);
+            let got = MomentForm::of(&terms, 1e-5).unwrap().amplification;
+            assert!((got - want).abs() <= 1e-3 * want, "{got} {want}");
             let never = AtomicBool::new(false);
             let limits = QuadratureLimits::default();
             for theta in [10.0, 70.0] {
