@@ -498,12 +498,12 @@ mod tests {
         }
     }
 
-    /// One wavelength whose weights are (1, 1, 1): the table's XYZ are
-    /// π L_a ρ each.
+    /// Two wavelengths, the first weighing (1, 1, 0), the second (0, 0, 1):
+    /// the table's X and Y are π L_a ρ(550 nm), its Z π L_a ρ(650 nm).
     fn unit_weights() -> Arc<TristimulusWeights> {
         Arc::new(TristimulusWeights {
-            wavelengths_nm: vec![550.0],
-            weights: vec![[1.0, 1.0, 1.0]],
+            wavelengths_nm: vec![550.0, 650.0],
+            weights: vec![[1.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
             white: [1.0; 3],
         })
     }
@@ -520,7 +520,7 @@ mod tests {
             model: Model::Physical,
         };
         let terms = SpectralTerms::new(
-            &IndexSamples::new(vec![550.0], vec![0.47], vec![2.4]).unwrap(),
+            &IndexSamples::new(vec![550.0, 650.0], vec![0.47, 0.17], vec![2.4, 3.6]).unwrap(),
             varnish.as_ref(),
         );
         let ambient = Ambient {
@@ -540,14 +540,14 @@ mod tests {
         (t, surface, terms)
     }
 
-    /// ρ integrated at (θ, Δ) directly.
-    fn direct(surface: &Surface, terms: &SpectralTerms, theta: f64, delta: f64) -> f64 {
+    /// ρ integrated at (θ, Δ) directly, at both wavelengths.
+    fn direct(surface: &Surface, terms: &SpectralTerms, theta: f64, delta: f64) -> [f64; 2] {
         let r = surface.roughness;
         let s = Surface {
             roughness: Roughness::anisotropic(r.m_par(), r.m_perp(), delta).unwrap(),
             ..*surface
         };
-        let mut out = [0.0];
+        let mut out = [0.0; 2];
         let never = AtomicBool::new(false);
         hemispherical_reflectance(
             theta,
@@ -558,13 +558,13 @@ mod tests {
             &never,
             &mut out,
         );
-        out[0]
+        out
     }
 
     /// Between its nodes, the table is within its tolerance (relative to
     /// its largest value) of the integral computed there, for isotropic and
-    /// brushed roughness, bare and varnished; and a sky of radiance 1/π
-    /// gives XYZ = ρ.
+    /// brushed roughness, bare and varnished, at each wavelength through its
+    /// own weights; and a sky of radiance 1/π gives XYZ = ρ.
     #[test]
     fn the_table_between_its_nodes_is_the_integral_to_its_tolerance() {
         let tol = 1e-4;
@@ -584,7 +584,9 @@ mod tests {
                     let want = direct(&surface, &terms, theta, delta);
                     let got = t.xyz(theta, delta);
                     assert_eq!(got[0], got[1]);
-                    worst = worst.max((got[1] - want).abs() / largest);
+                    worst = worst
+                        .max((got[1] - want[0]).abs() / largest)
+                        .max((got[2] - want[1]).abs() / largest);
                 }
             }
             assert!(worst <= tol, "{roughness:?}: {worst:e} ({:?})", t.plan);

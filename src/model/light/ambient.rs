@@ -470,8 +470,9 @@ mod tests {
             let varnish = n_v.map(|n| Varnish::new(VarnishIndex::Constant(n)).unwrap());
             let terms = SpectralTerms::new(&index, varnish.as_ref());
             let s = surface(roughness, n_v);
-            assert!(MomentForm::of(&terms, 1e-5).is_some());
-            assert!(MomentForm::of(&terms, 1e-7).is_none());
+            let limits = QuadratureLimits::default();
+            assert!(Hemisphere::new(&terms, 1e-5, &limits).takes_moments());
+            assert!(!Hemisphere::new(&terms, 1e-7, &limits).takes_moments());
             // The fits take at most half the tolerance.
             let (_, indices) = terms.batch_parts().unwrap();
             let worst = indices
@@ -495,7 +496,6 @@ mod tests {
             let got = MomentForm::of(&terms, 1e-5).unwrap().amplification;
             assert!((got - want).abs() <= 1e-3 * want, "{got} {want}");
             let never = AtomicBool::new(false);
-            let limits = QuadratureLimits::default();
             for theta in [10.0, 70.0] {
                 let (mut by_moments, mut each) = ([0.0; 3], [0.0; 3]);
                 let r = hemispherical_reflectance(
@@ -519,7 +519,7 @@ mod tests {
         }
         // A print over the metal has no single lobe: each wavelength's own.
         let terms = white_over(metal(None), 0.5, 1.0);
-        assert!(MomentForm::of(&terms, 1e-4).is_none());
+        assert!(!Hemisphere::new(&terms, 1e-4, &QuadratureLimits::default()).takes_moments());
     }
 
     /// Brushed strokes are an axis: the reflectance is the same with the
