@@ -522,6 +522,31 @@ mod tests {
         assert!(!Hemisphere::new(&terms, 1e-4, &QuadratureLimits::default()).takes_moments());
     }
 
+    /// The first pass of a brushed integral has as many azimuth panels as
+    /// the lobe is elongated, and at least 8 (for isotropic roughness 4 over
+    /// half the circle), each of 15 points times 6 polar panels of 15: at a
+    /// tolerance the first pass meets, exactly that many evaluations.
+    #[test]
+    fn the_first_pass_resolves_the_lobes_azimuthal_width() {
+        let terms = metal(None);
+        let never = AtomicBool::new(false);
+        let limits = QuadratureLimits::default();
+        for (roughness, panels) in [
+            (Roughness::isotropic(0.3).unwrap(), 4),
+            (Roughness::anisotropic(0.2, 0.4, 10.0).unwrap(), 8),
+            (Roughness::anisotropic(0.3, 0.02, 10.0).unwrap(), 15),
+        ] {
+            let s = surface(roughness, None);
+            let mut out = [0.0];
+            let r = hemispherical_reflectance(30.0, &s, &terms, 0.5, &limits, &never, &mut out);
+            assert_eq!(
+                r.evaluations,
+                panels * 15 * POLAR_PANELS * 15,
+                "{roughness:?}"
+            );
+        }
+    }
+
     /// Brushed strokes are an axis: the reflectance is the same with the
     /// strokes mirrored in the view's plane (σ → −σ) or turned by 180°.
     #[test]
