@@ -72,10 +72,10 @@ pub struct AmbientPlan {
 /// What one evaluation of a sky's integrand costs in the work limit's units
 /// (one wavelength of one evaluation on the slowest path) when it takes F's
 /// moments: the light's direction, the lobe and 33 Chebyshev terms, about
-/// 0.6 µs a thread (an isotropic gold table of 585,000 evaluations took
-/// 0.18 s on two threads, a brushed one of 13.3 M 3.5 s; release build, the
+/// 0.35–0.45 µs a thread (an isotropic gold table of 590,000 evaluations took
+/// 0.13 s on two threads, a brushed one of 13.3 M 2.2 s; release build, the
 /// 2.00 GHz Xeon of BENCHMARKS.md §"A render's sky").
-pub const MOMENTS_WORK: f64 = 8.0;
+pub const MOMENTS_WORK: f64 = 5.0;
 
 /// The tolerance each of a table's integrals is taken to, for `tolerance`
 /// of the table.

@@ -182,15 +182,31 @@ impl<'a> Hemisphere<'a> {
         let w = (2.0 * roughness.m_min()).clamp(1e-12, 1.0);
         // The light at (β, u) as the pair it makes with E, and its weight
         // cos ψ dω/(dβ du); `None` where it is at the horizon.
+        // What depends on β alone, kept for the inner integral's points
+        // (all at the outer point's β).
+        let at_beta = std::cell::Cell::new((f64::NAN, [0.0; 5]));
         let light = |beta: f64, u: f64| -> Option<(Pair, f64)> {
-            let (sin_beta, cos_beta) = beta.sin_cos();
-            let b = sin_theta * cos_beta;
-            let t_h = cos_theta.atan2(b);
-            let l = (t_h / w).ln_1p();
+            let (last, kept) = at_beta.get();
+            let [sin_beta, cos_beta, t_h, l, r] = if last.to_bits() == beta.to_bits() {
+                kept
+            } else {
+                let (sin_beta, cos_beta) = beta.sin_cos();
+                let b = sin_theta * cos_beta;
+                let t_h = cos_theta.atan2(b);
+                let terms = [
+                    sin_beta,
+                    cos_beta,
+                    t_h,
+                    (t_h / w).ln_1p(),
+                    cos_theta.hypot(b),
+                ];
+                at_beta.set((beta, terms));
+                terms
+            };
             let t = w * (u * l).exp_m1();
             let sin_t = t.sin();
             let half = (0.5 * t).sin();
-            let cos_light = (cos_theta.hypot(b) * (t_h - t).sin()).max(0.0);
+            let cos_light = (r * (t_h - t).sin()).max(0.0);
             let pair = Pair {
                 h: [
                     2.0 * sin_theta * half * half - sin_t * cos_beta * cos_theta,
