@@ -43,16 +43,47 @@ pub fn absorption(optical_depth: f64, path: f64) -> f64 {
 }
 
 /// τ of a layer given by its one-pass normal internal transmittance
-/// T ∈ (0, 1]: τ = −ln T, as −ln(1 + (T − 1)) so that a T near 1 keeps
-/// its digits (T − 1 is exact there).
+/// T ∈ (0, 1]: τ = −ln T, as −ln(1 + (T − 1)) from T = ½ up, so that a T
+/// near 1 keeps its digits (T − 1 is exact there, Sterbenz), and as −ln T
+/// below, where T − 1 would round to −1 for T under 2⁻⁵³ (and τ to ∞).
 #[inline]
 pub fn optical_depth_of_transmittance(transmittance: f64) -> f64 {
-    -(transmittance - 1.0).ln_1p()
+    if transmittance >= 0.5 {
+        -(transmittance - 1.0).ln_1p()
+    } else {
+        -transmittance.ln()
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// τ = −ln T across T's range: near 1 with its digits (T = 1 − δ gives
+    /// δ + δ²/2 + …, δ = 1 − T exact), ½ gives ln 2, and T far below 2⁻⁵³
+    /// stays finite (10⁻³⁰⁰ gives 300 ln 10, where −ln(1 + (T − 1)) would be
+    /// ∞: found by the fuzz test).
+    #[test]
+    fn the_optical_depth_of_a_transmittance_is_minus_its_logarithm() {
+        let t = 1.0 - 1e-12;
+        let d = 1.0 - t;
+        let near_one = optical_depth_of_transmittance(t);
+        let want = d + d * d / 2.0;
+        assert!(
+            (near_one - want).abs() <= 1e-15 * want,
+            "{near_one:e} {want:e}"
+        );
+        assert_eq!(optical_depth_of_transmittance(1.0), 0.0);
+        let half = optical_depth_of_transmittance(0.5);
+        assert!((half - std::f64::consts::LN_2).abs() <= 1e-15, "{half}");
+        let tiny = optical_depth_of_transmittance(1e-300);
+        assert!(
+            (tiny - 300.0 * std::f64::consts::LN_10).abs() <= 1e-12,
+            "{tiny}"
+        );
+        let least = optical_depth_of_transmittance(f64::MIN_POSITIVE);
+        assert!(least.is_finite() && least < 1000.0, "{least}");
+    }
 
     #[test]
     fn normal_incidence_and_observation_give_e_to_the_minus_two_tau() {
