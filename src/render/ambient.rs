@@ -121,8 +121,9 @@ const PROBE_VIEWS_DEG: [f64; 3] = [30.0, 60.0, 80.0];
 pub struct AmbientTable {
     /// View nodes, ascending; piece i is nodes 4i to 4i + 4.
     theta: Vec<f64>,
-    /// K + 1.
-    strokes: usize,
+    /// The stroke azimuths' Chebyshev–Lobatto points in cos 2Δ, K + 1 of
+    /// them (made once: every lookup interpolates through them).
+    points: Vec<f64>,
     values: Vec<[f64; 3]>,
     /// What it took.
     pub plan: AmbientPlan,
@@ -193,17 +194,25 @@ fn stroke_nodes_deg(k: usize) -> Vec<f64> {
     (0..=k).map(|j| 90.0 * j as f64 / k as f64).collect()
 }
 
-/// The interpolant through `values` at the Chebyshev–Lobatto points of
-/// degree `values.len() − 1`, at y ∈ [−1, 1] (the barycentric formula of
-/// the second kind, weights (−1)^j halved at the ends).
-fn chebyshev_lobatto(values: &[[f64; 3]], y: f64) -> [f64; 3] {
+/// The Chebyshev–Lobatto points cos(jπ/K), j = 0 … K (1 alone for K = 0).
+fn lobatto_points(k: usize) -> Vec<f64> {
+    if k == 0 {
+        return vec![1.0];
+    }
+    (0..=k).map(|j| (PI * j as f64 / k as f64).cos()).collect()
+}
+
+/// The interpolant through `values` at the Chebyshev–Lobatto `points` of
+/// degree `values.len() − 1` ([`lobatto_points`]), at y ∈ [−1, 1] (the
+/// barycentric formula of the second kind, weights (−1)^j halved at the
+/// ends).
+fn chebyshev_lobatto(values: &[[f64; 3]], points: &[f64], y: f64) -> [f64; 3] {
     let k = values.len() - 1;
     if k == 0 {
         return values[0];
     }
     let (mut num, mut den) = ([0.0; 3], 0.0);
-    for (j, v) in values.iter().enumerate() {
-        let node = (PI * j as f64 / k as f64).cos();
+    for (j, (v, &node)) in values.iter().zip(points).enumerate() {
         let d = y - node;
         if d == 0.0 {
             return *v;
@@ -221,21 +230,35 @@ fn chebyshev_lobatto(values: &[[f64; 3]], y: f64) -> [f64; 3] {
 /// Nodes of a piece of the view angle.
 const NODES_PER_PIECE: usize = 5;
 
-/// The quartic through the values `v` at s = 0, ¼, ½, ¾, 1, at s (Lagrange).
-fn quartic(v: [f64; NODES_PER_PIECE], s: f64) -> f64 {
-    let mut sum = 0.0;
-    for (i, vi) in v.iter().enumerate() {
+/// The Lagrange weights at s of the nodes s = 0, ¼, ½, ¾, 1: the quartic
+/// through values v there is Σ_i weights_i v_i (one set for every component
+/// and stroke node of a lookup).
+fn quartic_weights(s: f64) -> [f64; NODES_PER_PIECE] {
+    std::array::from_fn(|i| {
         let si = i as f64 / 4.0;
-        let mut l = 1.0;
-        for j in 0..NODES_PER_PIECE {
-            if j != i {
+        (0..NODES_PER_PIECE)
+            .filter(|&j| j != i)
+            .map(|j| {
                 let sj = j as f64 / 4.0;
-                l *= (s - sj) / (si - sj);
-            }
-        }
-        sum += l * vi;
-    }
-    sum
+                (s - sj) / (si - sj)
+            })
+            .product()
+    })
+}
+
+/// The quartic through the values `v` at s = 0, ¼, ½, ¾, 1, at s.
+#[cfg(test)]
+fn quartic(v: [f64; NODES_PER_PIECE], s: f64) -> f64 {
+    quartic_weights(s).iter().zip(v).map(|(w, v)| w * v).sum()
+}
+
+/// Σ_i weights_i values_i for each component of [f64; 3] values.
+fn weighted(weights: &[f64; NODES_PER_PIECE], values: [&[f64; 3]; NODES_PER_PIECE]) -> [f64; 3] {
+    [0, 1, 2].map(|c| {
+        (0..NODES_PER_PIECE)
+            .map(|i| weights[i] * values[i][c])
+            .sum()
+    })
 }
 
 /// Largest difference between `got` and `want`, component by component.
@@ -326,11 +349,9 @@ impl AmbientTable {
                 let fresh: [Vec<[f64; 3]>; 4] = [0, 1, 2, 3].map(|n| row(&values, 4 * i + n));
                 let mut gap = 0.0f64;
                 for (n, want) in fresh.iter().enumerate() {
-                    let s = (2 * n + 1) as f64 / 8.0;
+                    let weights = quartic_weights((2 * n + 1) as f64 / 8.0);
                     let got: Vec<[f64; 3]> = (0..deltas.len())
-                        .map(|j| {
-                            [0, 1, 2].map(|c| quartic(p.values.each_ref().map(|v| v[j][c]), s))
-                        })
+                        .map(|j| weighted(&weights, p.values.each_ref().map(|v| &v[j])))
                         .collect();
                     gap = gap.max(largest_gap(&got, want));
                 }
@@ -373,7 +394,7 @@ impl AmbientTable {
         plan.stroke_nodes = deltas.len();
         Ok(AmbientTable {
             theta,
-            strokes: deltas.len(),
+            points: lobatto_points(k),
             values,
             plan,
         })
@@ -390,6 +411,7 @@ impl AmbientTable {
         let mut k = 2;
         let mut coarse = integrals.grid(&PROBE_VIEWS_DEG, &stroke_nodes_deg(k), plan)?;
         loop {
+            let points = lobatto_points(k);
             let fine_k = 2 * k;
             let new: Vec<f64> = (0..k)
                 .map(|j| 90.0 * (2 * j + 1) as f64 / fine_k as f64)
@@ -402,7 +424,7 @@ impl AmbientTable {
                 for (j, delta) in new.iter().enumerate() {
                     let y = (2.0 * delta.to_radians()).cos();
                     let want = fresh[v * k + j];
-                    gap = gap.max(largest_gap(&[chebyshev_lobatto(at, y)], &[want]));
+                    gap = gap.max(largest_gap(&[chebyshev_lobatto(at, &points, y)], &[want]));
                 }
             }
             if gap <= tolerance * scale {
@@ -447,14 +469,19 @@ impl AmbientTable {
         }
         let first = last * lo;
         let (a, b) = (self.theta[first], self.theta[first + last]);
-        let s = (theta - a) / (b - a);
-        let node = |n: usize| &self.values[(first + n) * self.strokes..][..self.strokes];
+        let weights = quartic_weights((theta - a) / (b - a));
+        let strokes = self.points.len();
+        let node = |n: usize| &self.values[(first + n) * strokes..][..strokes];
         let nodes = [0, 1, 2, 3, 4].map(node);
         let mut at = [[0.0; 3]; MAX_STROKE_INTERVALS + 1];
-        for (j, v) in at[..self.strokes].iter_mut().enumerate() {
-            *v = [0, 1, 2].map(|c| quartic(nodes.map(|n| n[j][c]), s));
+        for (j, v) in at[..strokes].iter_mut().enumerate() {
+            *v = weighted(&weights, nodes.map(|n| &n[j]));
         }
-        chebyshev_lobatto(&at[..self.strokes], (2.0 * delta.to_radians()).cos())
+        chebyshev_lobatto(
+            &at[..strokes],
+            &self.points,
+            (2.0 * delta.to_radians()).cos(),
+        )
     }
 }
 
@@ -474,13 +501,16 @@ mod tests {
                 .map(|j| p((PI * j as f64 / k as f64).cos()))
                 .collect();
             for y in [-1.0, -0.77, -0.2, 0.0, 0.31, 0.9, 1.0] {
-                let got = chebyshev_lobatto(&values, y);
+                let got = chebyshev_lobatto(&values, &lobatto_points(k), y);
                 for c in 0..3 {
                     assert!((got[c] - p(y)[c]).abs() < 1e-13, "K {k}, y {y}: {got:?}");
                 }
             }
         }
-        assert_eq!(chebyshev_lobatto(&[[1.0, 2.0, 3.0]], 0.3), [1.0, 2.0, 3.0]);
+        assert_eq!(
+            chebyshev_lobatto(&[[1.0, 2.0, 3.0]], &lobatto_points(0), 0.3),
+            [1.0, 2.0, 3.0]
+        );
         // The nodes' Δ: cos 2Δ_j = cos(jπ/K).
         let d = stroke_nodes_deg(4);
         for (j, delta) in d.iter().enumerate() {
