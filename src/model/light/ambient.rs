@@ -180,11 +180,11 @@ impl<'a> Hemisphere<'a> {
         let (sin_theta, cos_theta) = sin_cos_polar_deg(observation_deg);
         let roughness = &surface.roughness;
         let w = (2.0 * roughness.m_min()).clamp(1e-12, 1.0);
-        // The light at (β, u) as the pair it makes with E, and its weight
-        // cos ψ dω/(dβ du); `None` where it is at the horizon.
         // What depends on β alone, kept for the inner integral's points
         // (all at the outer point's β).
         let at_beta = std::cell::Cell::new((f64::NAN, [0.0; 5]));
+        // The light at (β, u) as the pair it makes with E, and its weight
+        // cos ψ dω/(dβ du); `None` where it is at the horizon.
         let light = |beta: f64, u: f64| -> Option<(Pair, f64)> {
             let (last, kept) = at_beta.get();
             let [sin_beta, cos_beta, t_h, l, r] = if last.to_bits() == beta.to_bits() {
