@@ -271,21 +271,16 @@ impl Sky<'_> {
         let Some(artwork) = self.artwork else {
             return self.tables[0].xyz(angles[0], angles[1]);
         };
+        // The mapped inks' coverages here, in the maps' order (bit i of a
+        // table's mask: map i's ink printed).
+        let mut coverages = [0.0; crate::model::print::MAX_INKS];
+        for (c, (ink, map)) in coverages.iter_mut().zip(&artwork.maps) {
+            *c = map.coverage(levels[*ink]);
+        }
+        let coverages = &coverages[..artwork.maps.len()];
         let mut out = [0.0; 3];
         for (mask, table) in self.tables.iter().enumerate() {
-            let area: f64 = artwork
-                .maps
-                .iter()
-                .enumerate()
-                .map(|(bit, (ink, map))| {
-                    let c = map.coverage(levels[*ink]);
-                    if mask & (1 << bit) != 0 {
-                        c
-                    } else {
-                        1.0 - c
-                    }
-                })
-                .product();
+            let area = crate::model::print::demichel_area(coverages, mask as u32);
             if area > 0.0 {
                 let v = table.xyz(angles[0], angles[1]);
                 for k in 0..3 {
