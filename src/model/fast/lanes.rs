@@ -487,26 +487,35 @@ fn fresnel_loop<const D: usize>(
 // The fit module's degrees are the ones dispatched above.
 const _: () = assert!(fresnel_fit::DEGREES.len() == 5 && fresnel_fit::MAX_DEGREE == 32);
 
-/// Wavelengths per chunk of a row: four 8-lane vectors, whose Clenshaw
-/// recurrences run side by side so that the chain of one fused
-/// multiply-add a step waits less on its latency, with b₁ and b₂ in 8 of
-/// the 16 AVX2 registers (six vectors spill them); the rest of a row in
-/// chunks of [`ROW_TAIL`].
-const ROW_CHUNK: usize = 32;
-/// The last wavelengths of a row, and the multiple its stride is padded to.
-const ROW_TAIL: usize = 8;
+/// Wavelengths a group: one 256-bit vector of f32, the unit the rows
+/// kernel is written in.
+const GROUP: usize = 8;
+/// Groups whose Clenshaw recurrences run side by side: the chain of one
+/// fused multiply-add a step (b_k waits on b_{k+1}) is four cycles long on
+/// current cores, so four independent chains keep two FMA ports busy, with
+/// b₁ and b₂ of all four in 8 of the 16 AVX2 registers.
+const GROUPS_PER_CHUNK: usize = 4;
+/// Wavelengths a chunk.
+const CHUNK: usize = GROUP * GROUPS_PER_CHUNK;
+
+/// One degree's coefficients of a chunk's wavelengths, a group a vector,
+/// aligned so that no vector's load crosses a cache line.
+#[derive(Debug, Clone, Copy)]
+#[repr(C, align(32))]
+struct ChunkCoefficients([[f32; GROUP]; GROUPS_PER_CHUNK]);
 
 /// Every wavelength's series of F side by side, for evaluating a
-/// geometry's whole spectrum at once: `a[k · stride + j]` is a_k of
-/// wavelength j, zero past that wavelength's own degree and past the last
-/// wavelength (up to `stride`, a multiple of [`ROW_TAIL`]). Clenshaw's
-/// recurrence through leading zero coefficients stays exactly zero, so each
-/// wavelength's value is the one its own series gives ([`fresnel_loop`]),
-/// to the bit, and carries the same bound.
+/// geometry's whole spectrum at once, in chunks of [`CHUNK`] wavelengths:
+/// `a[c · (degree + 1) + k].0[g][l]` is a_k of wavelength 32c + 8g + l, zero
+/// past that wavelength's own degree and past the last wavelength (up to
+/// the chunk's end: a chunk of fewer groups would take as long, its time
+/// being the chains' latency). Clenshaw's recurrence through leading zero
+/// coefficients stays exactly zero, so each wavelength's value is the one
+/// its own series gives ([`fresnel_loop`]), to the bit, and carries the same
+/// bound.
 #[derive(Debug, Clone)]
 pub(super) struct SpectralSeries {
-    a: Vec<f32>,
-    stride: usize,
+    a: Vec<ChunkCoefficients>,
     degree: usize,
     wavelengths: usize,
 }
@@ -515,31 +524,47 @@ impl SpectralSeries {
     /// The series of `fits`, one per wavelength.
     pub(super) fn new(fits: &[&FresnelFit]) -> Self {
         let wavelengths = fits.len();
-        let stride = wavelengths.div_ceil(ROW_TAIL) * ROW_TAIL;
+        let chunks = wavelengths.div_ceil(CHUNK);
         let degree = fits.iter().map(|f| f.degree()).max().unwrap_or(0);
         let degree = *fresnel_fit::DEGREES
             .iter()
             .find(|&&d| d >= degree)
             .unwrap_or(&fresnel_fit::MAX_DEGREE);
-        let mut a = vec![0.0; (degree + 1) * stride];
+        let zero = ChunkCoefficients([[0.0; GROUP]; GROUPS_PER_CHUNK]);
+        let mut a = vec![zero; chunks * (degree + 1)];
         for (j, fit) in fits.iter().enumerate() {
-            for (k, &c) in fit.coefficients()[..=degree].iter().enumerate() {
-                a[k * stride + j] = c;
+            let (c, g, l) = (j / CHUNK, j % CHUNK / GROUP, j % GROUP);
+            for (k, &coefficient) in fit.coefficients()[..=degree].iter().enumerate() {
+                a[c * (degree + 1) + k].0[g][l] = coefficient;
             }
         }
         SpectralSeries {
             a,
-            stride,
             degree,
             wavelengths,
         }
     }
 }
 
+// The recurrence of `chunk` takes two degrees a step.
+const _: () = {
+    let mut i = 0;
+    while i < fresnel_fit::DEGREES.len() {
+        assert!(fresnel_fit::DEGREES[i].is_multiple_of(2));
+        i += 1;
+    }
+};
+
 /// `out[i · nl + j]` = scale · F_j(cos χ) of lane `start + i`, every
 /// wavelength j of `series` at once (a row per geometry, stored
 /// contiguously); returns the largest lower bound over the certified lanes,
 /// as [`fresnel_dispatch`] does.
+///
+/// The degree is a run-time count, unlike the other kernels' compiled
+/// degrees: given a known count of a few steps the compiler unrolls the
+/// recurrence and then orders it group after group, one dependent chain at
+/// a time, where the loop keeps the four chains interleaved (BENCHMARKS.md,
+/// "Fast spectra"). With AVX-512 it pairs the groups into 512-bit vectors.
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512dq+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
@@ -551,109 +576,75 @@ pub(super) fn rows_dispatch(
     start: usize,
     out: &mut [f64],
 ) -> f32 {
-    match series.degree {
-        8 => rows_loop::<8>(series, lobes, start, out),
-        12 => rows_loop::<12>(series, lobes, start, out),
-        16 => rows_loop::<16>(series, lobes, start, out),
-        24 => rows_loop::<24>(series, lobes, start, out),
-        _ => rows_loop::<32>(series, lobes, start, out),
-    }
-}
-
-// The unrolled recurrence of `chunk` takes two degrees a step.
-const _: () = {
-    let mut i = 0;
-    while i < fresnel_fit::DEGREES.len() {
-        assert!(fresnel_fit::DEGREES[i].is_multiple_of(2));
-        i += 1;
-    }
-};
-
-#[inline(always)]
-fn rows_loop<const D: usize>(
-    series: &SpectralSeries,
-    lobes: &LaneLobes,
-    start: usize,
-    out: &mut [f64],
-) -> f32 {
-    let (nl, stride) = (series.wavelengths, series.stride);
-    let a = &series.a[..(D + 1) * stride];
+    let nl = series.wavelengths;
     let mut largest_bits = 0u32;
     for (i, row) in out.chunks_exact_mut(nl).enumerate() {
         let lane = start + i;
         let (scale, weight) = (lobes.scale[lane], lobes.weight[lane]);
-        let cos_chi = lobes.cos_chi[lane];
-        let mut row_max = 0u32;
-        let mut j0 = 0;
-        while j0 < nl {
-            let bits = if stride - j0 >= ROW_CHUNK {
-                chunk::<D, ROW_CHUNK>(a, stride, j0, cos_chi, scale, row)
-            } else {
-                chunk::<D, ROW_TAIL>(a, stride, j0, cos_chi, scale, row)
-            };
-            row_max = row_max.max(bits);
-            j0 += if stride - j0 >= ROW_CHUNK {
-                ROW_CHUNK
-            } else {
-                ROW_TAIL
-            };
+        let t = 2.0 * lobes.cos_chi[lane] - 1.0;
+        // Each lane's largest value's bits, reduced once a row.
+        let mut row_max = [0u32; GROUP];
+        for (a, row) in series
+            .a
+            .chunks_exact(series.degree + 1)
+            .zip(row.chunks_mut(CHUNK))
+        {
+            chunk(a, t, scale, row, &mut row_max);
         }
+        let row_max = row_max.into_iter().fold(0, u32::max);
         let lower = Real::select(weight > 0.0, f32::from_bits(row_max) * weight, 0.0);
         largest_bits = largest_bits.max(lower.to_bits());
     }
     f32::from_bits(largest_bits)
 }
 
-/// Wavelengths `j0 .. j0 + W` of one geometry's row: the operations of
-/// [`clenshaw`]`::<D>` across them, two degrees a step so that b₁ and b₂
-/// trade places without moves; returns the largest value's bits.
+/// One chunk's series `a` (a_0 … a_D) at t = 2 cos χ − 1, times `scale`,
+/// into `row`, the part of a geometry's row the chunk covers (shorter at
+/// the row's end): the operations of [`clenshaw`] lane by lane, two degrees
+/// a step so that b₁ and b₂ trade places without moves; each lane's largest
+/// value's bits into `row_max` (past the last wavelength the coefficients
+/// are zero, and so are the values).
 #[inline(always)]
-fn chunk<const D: usize, const W: usize>(
-    a: &[f32],
-    stride: usize,
-    j0: usize,
-    cos_chi: f32,
-    scale: f32,
-    row: &mut [f64],
-) -> u32 {
-    let t = 2.0 * cos_chi - 1.0;
+fn chunk(a: &[ChunkCoefficients], t: f32, scale: f32, row: &mut [f64], row_max: &mut [u32; GROUP]) {
+    const G: usize = GROUPS_PER_CHUNK;
     let two_t = 2.0 * t;
-    let coefficient = |k: usize| -> &[f32; W] { a[k * stride + j0..][..W].try_into().unwrap() };
-    let (mut b1, mut b2) = ([0.0f32; W], [0.0f32; W]);
-    let mut k = D;
-    while k >= 2 {
+    let (mut b1, mut b2) = ([[0.0f32; GROUP]; G], [[0.0f32; GROUP]; G]);
+    // (a_{k−1}, a_k) for k = D, D − 2, …, 2.
+    for pair in a[1..].rchunks_exact(2) {
+        let (ak1, ak) = (&pair[0].0, &pair[1].0);
         // b_k into b₂'s place, then b_{k−1} into b₁'s.
-        let (ak, ak1) = (coefficient(k), coefficient(k - 1));
-        for l in 0..W {
-            b2[l] = two_t.mul_add(b1[l], ak[l] - b2[l]);
-        }
-        for l in 0..W {
-            b1[l] = two_t.mul_add(b2[l], ak1[l] - b1[l]);
-        }
-        k -= 2;
-    }
-    let a0 = coefficient(0);
-    let mut v = [0.0f32; W];
-    for l in 0..W {
-        v[l] = scale * t.mul_add(b1[l], a0[l] - b2[l]);
-    }
-    // Past the last wavelength the coefficients are zero, and so are the
-    // values: the largest over all W is the row's.
-    let largest = v.iter().fold(0u32, |m, x| m.max(x.to_bits()));
-    match row.get_mut(j0..j0 + W) {
-        Some(out) => {
-            let out: &mut [f64; W] = out.try_into().unwrap();
-            for l in 0..W {
-                out[l] = v[l] as f64;
+        for g in 0..G {
+            for l in 0..GROUP {
+                b2[g][l] = two_t.mul_add(b1[g][l], ak[g][l] - b2[g][l]);
             }
         }
-        None => {
-            for (o, &x) in row[j0..].iter_mut().zip(&v) {
-                *o = x as f64;
+        for g in 0..G {
+            for l in 0..GROUP {
+                b1[g][l] = two_t.mul_add(b2[g][l], ak1[g][l] - b1[g][l]);
             }
         }
     }
-    largest
+    let a0 = &a[0].0;
+    for g in 0..G {
+        let mut v = [0.0f32; GROUP];
+        for l in 0..GROUP {
+            v[l] = scale * t.mul_add(b1[g][l], a0[g][l] - b2[g][l]);
+            row_max[l] = row_max[l].max(v[l].to_bits());
+        }
+        match row.get_mut(g * GROUP..(g + 1) * GROUP) {
+            Some(out) => {
+                let out: &mut [f64; GROUP] = out.try_into().unwrap();
+                for l in 0..GROUP {
+                    out[l] = v[l] as f64;
+                }
+            }
+            None => {
+                for (o, &x) in row.iter_mut().skip(g * GROUP).zip(&v) {
+                    *o = x as f64;
+                }
+            }
+        }
+    }
 }
 
 #[cfg(test)]
