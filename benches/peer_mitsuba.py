@@ -10,7 +10,7 @@ service:
 
     apt-get install libllvm19      # Mitsuba's LLVM back end (LLVM 15 aborts)
     pip install mitsuba==3.9.1     # in a venv
-    python3 benches/peer_mitsuba.py [--threads 1] [--samples 4194304]
+    python3 benches/peer_mitsuba.py [--threads 1] [--samples 4194304] [--rounds 1]
 
 It times Mitsuba's BSDF in two variants, single precision, from f32
 directions in its local frame (wi, wo):
@@ -32,6 +32,7 @@ import argparse
 import glob
 import json
 import os
+import statistics
 import subprocess
 import sys
 import time
@@ -100,11 +101,8 @@ def glint_rates(threads):
     return json.loads(out)["results"]
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--threads", type=int, default=1)
-    parser.add_argument("--samples", type=int, default=1 << 22)
-    args = parser.parse_args()
+def one_round(args):
+    """Both sides once, the peer first; prints the figures and returns the ratios."""
     peer = {}
     for variant in ("llvm_ad_mono", "llvm_ad_spectral"):
         try:
@@ -141,6 +139,34 @@ def main():
     if spectral_peer:
         print(f"81-wavelength spectrum: glint exact {81e9 / spectral:.0f} ns, fast {81e9 / fast_spectral:.0f} ns; "
               f"the peer's 81 wavelengths {81e9 / spectral_peer:.0f} ns")
+    ratios = {}
+    if mono:
+        ratios.update({"exact 1 λ": one / mono, "fast 1 λ from f32 pairs": fast / mono,
+                       "fast 1 λ from f64 pairs": fast_f64 / mono})
+    if spectral_peer:
+        ratios.update({"exact 81 λ": spectral / spectral_peer, "fast 81 λ": fast_spectral / spectral_peer})
+    return ratios
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--samples", type=int, default=1 << 22)
+    parser.add_argument("--rounds", type=int, default=1,
+                        help="rounds of both sides, one after the other; with more than one, "
+                             "each ratio's median and range over them (on a noisy host one "
+                             "round's ratio says little)")
+    args = parser.parse_args()
+    rounds = []
+    for k in range(args.rounds):
+        if args.rounds > 1:
+            print(f"round {k + 1} of {args.rounds}")
+        rounds.append(one_round(args))
+    if args.rounds > 1:
+        print(f"over {args.rounds} rounds, glint / peer: median (least–greatest)")
+        for name in rounds[0]:
+            values = [r[name] for r in rounds if name in r]
+            print(f"  {name}: {statistics.median(values):.2f}x ({min(values):.2f}–{max(values):.2f})")
 
 
 if __name__ == "__main__":
