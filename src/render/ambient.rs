@@ -91,12 +91,15 @@ pub fn integral_tolerance(tolerance: f64) -> f64 {
 /// (m_max/m_min of them, at least 8) for brushed. Measured: gold under
 /// m = 0.1, 49 integrals of 12,000 evaluations; m∥, m⊥ = 0.08, 0.2: K = 8,
 /// 564 of 24,000; 0.04, 0.25: K = 16, 1,340 of 36,000; 0.02, 0.3: K = 32,
-/// 2,772 of 50,000.
+/// 2,772 of 50,000. Smoother lobes take more: both counts grow by
+/// [`smooth_lobe_growth`] of m (of m_max for brushed metal, whose ratio
+/// already counts the narrow axis).
 pub fn typical_evaluations(roughness: &Roughness) -> f64 {
     const VIEWS: f64 = 65.0;
     if roughness.is_isotropic() {
-        return VIEWS * 12_000.0;
+        return VIEWS * 12_000.0 * smooth_lobe_growth(roughness.m_min());
     }
+    let growth = smooth_lobe_growth(roughness.m_par().max(roughness.m_perp()));
     let ratio = roughness.m_par().max(roughness.m_perp()) / roughness.m_min();
     let k = (2.0 * ratio)
         .max(4.0)
@@ -105,7 +108,37 @@ pub fn typical_evaluations(roughness: &Roughness) -> f64 {
         .exp2()
         .min(MAX_STROKE_INTERVALS as f64);
     let integrals = VIEWS * (k + 1.0) + 3.0 * (2.0 * k + 1.0);
-    integrals * 3_000.0 * ratio.ceil().max(8.0)
+    integrals * 3_000.0 * ratio.ceil().max(8.0) * growth
+}
+
+/// How many times the evaluations of a table over m ≥ 0.1 one over a
+/// smoother isotropic lobe of `m` takes: more views (pieces halved down to
+/// [`MIN_PIECE_DEG`] near grazing) and more points an integral. Measured
+/// (gold, tolerance 1e-4, against 65 × 12,000): 0.03, 1.45; 0.01, 2.77;
+/// 0.003, 14.6; 0.001, 17.3; 3·10⁻⁴, 24.5; 10⁻⁴, 28.9; 10⁻⁶, 29.1 (from
+/// 0.003 down the views reach their floor, which caps the count);
+/// interpolated in log m, 1 from m = 0.1 up and 29.1 below 10⁻⁶.
+fn smooth_lobe_growth(m: f64) -> f64 {
+    const MEASURED: [(f64, f64); 8] = [
+        (0.1, 1.0),
+        (0.03, 1.45),
+        (0.01, 2.77),
+        (0.003, 14.6),
+        (0.001, 17.3),
+        (3e-4, 24.5),
+        (1e-4, 28.9),
+        (1e-6, 29.1),
+    ];
+    let x = m.ln();
+    match MEASURED.iter().position(|&(mi, _)| m >= mi) {
+        Some(0) => MEASURED[0].1,
+        Some(i) => {
+            let ((m0, g0), (m1, g1)) = (MEASURED[i - 1], MEASURED[i]);
+            let f = (x - m0.ln()) / (m1.ln() - m0.ln());
+            g0 + f * (g1 - g0)
+        }
+        None => MEASURED[MEASURED.len() - 1].1,
+    }
 }
 
 /// Most stroke-azimuth intervals K.
@@ -589,6 +622,40 @@ mod tests {
             &mut out,
         );
         out
+    }
+
+    /// The work limit's estimate of a table is at least half the table's
+    /// work and at most four times it (a varnished m = 0.3 takes half a bare
+    /// one's evaluations), for a smooth lobe (m = 0.01, which takes 2.8 times
+    /// a rough one's) and the rough, varnished and brushed ones of the test
+    /// below; and a smoother surface is never estimated cheaper.
+    #[test]
+    fn the_estimate_is_the_tables_work_to_a_small_factor() {
+        let cases = [
+            (Roughness::isotropic(0.01).unwrap(), None),
+            (Roughness::isotropic(0.05).unwrap(), None),
+            (Roughness::isotropic(0.3).unwrap(), Some(1.5)),
+            (Roughness::anisotropic(0.08, 0.2, 0.0).unwrap(), None),
+        ];
+        for (roughness, n_v) in cases {
+            let (t, _, _) = table(roughness, n_v, 1e-4);
+            let ratio = typical_evaluations(&roughness) / t.plan.evaluations as f64;
+            assert!(
+                (0.5..=4.0).contains(&ratio),
+                "{roughness:?}: {ratio} ({:?})",
+                t.plan
+            );
+        }
+        let mut previous = 0.0;
+        for m in [
+            1.0, 0.3, 0.1, 0.05, 0.01, 0.004, 0.003, 1e-3, 1e-4, 1e-6, 1e-9,
+        ] {
+            let estimate = typical_evaluations(&Roughness::isotropic(m).unwrap());
+            assert!(estimate >= previous, "m = {m}: {estimate} < {previous}");
+            previous = estimate;
+        }
+        assert_eq!(smooth_lobe_growth(0.03), 1.45);
+        assert_eq!(smooth_lobe_growth(1e-12), 29.1);
     }
 
     /// Between its nodes, the table is within its tolerance (relative to
