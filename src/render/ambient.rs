@@ -111,8 +111,8 @@ pub fn typical_evaluations(roughness: &Roughness) -> f64 {
     integrals * 3_000.0 * ratio.ceil().max(8.0) * growth
 }
 
-/// How many times the evaluations of a table over m ≥ 0.1 one over a
-/// smoother isotropic lobe of `m` takes: more views (pieces halved down to
+/// How many times a rough lobe's evaluations (m ≥ 0.1) a table takes over
+/// a smoother isotropic lobe of `m`: more views (pieces halved down to
 /// [`MIN_PIECE_DEG`] near grazing) and more points an integral. Measured
 /// (gold, tolerance 1e-4, against 65 × 12,000): 0.03, 1.45; 0.01, 2.77;
 /// 0.003, 14.6; 0.001, 17.3; 3·10⁻⁴, 24.5; 10⁻⁴, 28.9; 10⁻⁶, 29.1 (from
