@@ -223,7 +223,7 @@ fn spectrum(v: &Value, path: String, lo: f64, hi: f64, what: &str) -> Result<Giv
 const LAYER_FORMS: &str = "{\"optical_depth\": τ}, {\"alpha_per_um\": α, \"thickness_um\": d} or {\"internal_transmittance\": T}, each value a number or a table";
 
 /// `varnish.layers`: a list of at most [`MAX_LAYERS`] layers, each one of
-/// [`LAYER_FORMS`], as optical depths.
+/// `LAYER_FORMS`, as optical depths.
 pub fn parse_layers(v: &Value) -> Result<Vec<Given>, ApiError> {
     let list = v.as_array().ok_or_else(|| {
         ApiError::invalid(

@@ -18,7 +18,7 @@ pub struct Limits {
     /// Most result values (geometries × wavelengths).
     pub max_samples: usize,
     /// Most work: geometries × wavelengths × typical quadrature points
-    /// ([`estimated_work`]); by default what the slowest path does within
+    /// ([`super::request::estimated_work`]); by default what the slowest path does within
     /// the time limit on this machine's threads ([`WORK_PER_THREAD_SECOND`]),
     /// so that an admitted request finishes.
     pub max_work: f64,
@@ -42,7 +42,7 @@ impl Limits {
     }
 }
 
-/// Evaluations (as [`estimated_work`] counts them) one thread does in a
+/// Evaluations (as [`super::request::estimated_work`] counts them) one thread does in a
 /// second on the slowest path, point-source scans: about 1.25·10⁷ measured
 /// on the 2-core development machine (BENCHMARKS.md), rounded down.
 pub const WORK_PER_THREAD_SECOND: f64 = 1e7;

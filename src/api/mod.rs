@@ -1,7 +1,7 @@
 //! The HTTP shell (openapi/glint.yaml): routes, shared state, the layers
 //! every answer passes through. Handlers only read the body, validate it
 //! into core types ([`request`]), run the engine on a blocking thread
-//! ([`compute`]), and serialise the result.
+//! ([`mod@compute`]), and serialise the result.
 //!
 //! Routes: `GET /healthz`, `GET /readyz`, `GET /metrics`, `GET /v1/metals`,
 //! `GET /v1/metals/{id}`, `POST /v1/brdf`, `POST /v1/color`,

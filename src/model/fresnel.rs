@@ -23,7 +23,7 @@ pub struct FresnelIndex {
 /// only through b = nκ/a, and changes by about 4·sqrt(nκ)/cos χ at most (at
 /// the critical angle, where a = b = sqrt(nκ)): 4e-30/cos χ here, far below
 /// F's resolution. Kept, such a product lets the scale L = max(a, b) of
-/// [`fresnel_at`] fall to sqrt(nκ) wherever u = 0 (at the critical angle, or
+/// `fresnel_at` fall to sqrt(nκ) wherever u = 0 (at the critical angle, or
 /// at normal incidence on an index with n below 1e-8, whose n² is lost in
 /// u0 = n² − κ² − 1), and below L ≈ 1e-38 its products of degree 8 in L
 /// underflow to 0/0.

@@ -7,7 +7,7 @@
 //! * [`fresnel`] — F (Eq. 13, 14, 17);
 //! * [`varnish`] — the clear layer: n_v constant or Cauchy, refraction and transmittance (Eq. 20–25);
 //! * [`layers`] — absorbing layers under the varnish: tinted lacquer, transparent inks, A(λ);
-//! * [`print`] — halftone inks: Demichel's overprint areas, opaque white with Saunderson's correction;
+//! * [`mod@print`] — halftone inks: Demichel's overprint areas, opaque white with Saunderson's correction;
 //! * [`overlay`] — layers and print over the metal as the two per-wavelength terms they add;
 //! * [`real`] and [`mod@lobe`] — the lobe D·G·T over the cosines, written once for f64 and f32;
 //! * [`brdf`] — the assembled BRDF, bare (Eq. 7) and varnished (Eq. 26), both variants, per wavelength;

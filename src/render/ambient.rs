@@ -92,7 +92,7 @@ pub fn integral_tolerance(tolerance: f64) -> f64 {
 /// m = 0.1, 49 integrals of 12,000 evaluations; m∥, m⊥ = 0.08, 0.2: K = 8,
 /// 564 of 24,000; 0.04, 0.25: K = 16, 1,340 of 36,000; 0.02, 0.3: K = 32,
 /// 2,772 of 50,000. Smoother lobes take more: both counts grow by
-/// [`smooth_lobe_growth`] of m (of m_max for brushed metal, whose ratio
+/// `smooth_lobe_growth` of m (of m_max for brushed metal, whose ratio
 /// already counts the narrow axis).
 pub fn typical_evaluations(roughness: &Roughness) -> f64 {
     const VIEWS: f64 = 65.0;

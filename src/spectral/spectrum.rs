@@ -17,7 +17,7 @@ pub struct OutsideTable {
 /// Walks the table wavelengths `table_nm` (strictly ascending, at least two)
 /// along `wavelengths_nm`, calling `at(j, i, t)` for each wavelength j: it
 /// lies on the segment [i − 1, i] at the fraction t ∈ [0, 1], so that a
-/// column v interpolates to v[i − 1] + t (v[i] − v[i − 1]). Ascending
+/// column v interpolates to v\[i − 1\] + t (v\[i\] − v\[i − 1\]). Ascending
 /// wavelengths walk the table once; others search it. Stops at the first
 /// wavelength outside the table.
 pub fn walk_segments(

@@ -88,7 +88,7 @@ pub struct CxfMeasurement {
     pub observer: Option<String>,
 }
 
-/// A reading error: what is wrong, and where (an element path such as "Object[3]/ColorValues/ColorCIELab/L").
+/// A reading error: what is wrong, and where (an element path such as `Object[3]/ColorValues/ColorCIELab/L`).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct CxfError {
     /// What is wrong, and what is allowed.
