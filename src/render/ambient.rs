@@ -227,12 +227,17 @@ fn stroke_nodes_deg(k: usize) -> Vec<f64> {
     (0..=k).map(|j| 90.0 * j as f64 / k as f64).collect()
 }
 
-/// The Chebyshev–Lobatto points cos(jπ/K), j = 0 … K (1 alone for K = 0).
+/// cos 2Δ of a stroke azimuth Δ in degrees: the variable the table
+/// interpolates in.
+fn cos_two_delta(delta_deg: f64) -> f64 {
+    (2.0 * delta_deg.to_radians()).cos()
+}
+
+/// The Chebyshev–Lobatto points cos(jπ/K), j = 0 … K (1 alone for K = 0),
+/// as cos 2Δ of [`stroke_nodes_deg`], computed as a lookup computes its y,
+/// so that a lookup at a node lands on it.
 fn lobatto_points(k: usize) -> Vec<f64> {
-    if k == 0 {
-        return vec![1.0];
-    }
-    (0..=k).map(|j| (PI * j as f64 / k as f64).cos()).collect()
+    stroke_nodes_deg(k).into_iter().map(cos_two_delta).collect()
 }
 
 /// The interpolant through `values` at the Chebyshev–Lobatto `points` of
@@ -455,7 +460,7 @@ impl AmbientTable {
             for v in 0..PROBE_VIEWS_DEG.len() {
                 let at = &coarse[v * (k + 1)..][..k + 1];
                 for (j, delta) in new.iter().enumerate() {
-                    let y = (2.0 * delta.to_radians()).cos();
+                    let y = cos_two_delta(*delta);
                     let want = fresh[v * k + j];
                     gap = gap.max(largest_gap(&[chebyshev_lobatto(at, &points, y)], &[want]));
                 }
@@ -510,11 +515,7 @@ impl AmbientTable {
         for (j, v) in at[..strokes].iter_mut().enumerate() {
             *v = weighted(&weights, nodes.map(|n| &n[j]));
         }
-        chebyshev_lobatto(
-            &at[..strokes],
-            &self.points,
-            (2.0 * delta.to_radians()).cos(),
-        )
+        chebyshev_lobatto(&at[..strokes], &self.points, cos_two_delta(delta))
     }
 }
 
