@@ -114,7 +114,8 @@ pub fn typical_evaluations(roughness: &Roughness) -> f64 {
 /// How many times a rough lobe's evaluations (m ≥ 0.1) a table takes over
 /// a smoother isotropic lobe of `m`: more views (pieces halved down to
 /// [`MIN_PIECE_DEG`] near grazing) and more points an integral. Measured
-/// (gold, tolerance 1e-4, against 65 × 12,000): 0.03, 1.45; 0.01, 2.77;
+/// (`benches/sky_table.sh URL smooth`: gold, tolerance 1e-4, against
+/// 65 × 12,000): 0.03, 1.45; 0.01, 2.77;
 /// 0.003, 14.6; 0.001, 17.3; 3·10⁻⁴, 24.5; 10⁻⁴, 28.9; 10⁻⁶, 29.1 (from
 /// 0.003 down the views reach their floor, which caps the count);
 /// interpolated in log m, 1 from m = 0.1 up and 29.1 below 10⁻⁶.
