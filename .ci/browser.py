@@ -513,13 +513,20 @@ def main():
 
     def download(button, filename):
         """Clicks `button` and returns the bytes of the file `filename` it
-        saves (a .crdownload until complete)."""
+        saves. Chromium writes a .crdownload and may first reserve the final
+        name as an empty file, so the file is read once it is there, not
+        empty, and no .crdownload is left."""
         path = os.path.join(downloads, filename)
         if os.path.exists(path):
             os.remove(path)
         page.el(button).click()
         deadline = time.monotonic() + 30
-        while not os.path.exists(path):
+
+        def complete():
+            partial = any(f.endswith(".crdownload") for f in os.listdir(downloads))
+            return os.path.exists(path) and os.path.getsize(path) > 0 and not partial
+
+        while not complete():
             ensure(time.monotonic() < deadline, f"no {filename} within 30 s; in the folder: {os.listdir(downloads)}")
             time.sleep(0.1)
         with open(path, "rb") as f:
