@@ -129,22 +129,49 @@ fn select<const BLEND: bool>(condition: bool, yes: f64, no: f64) -> f64 {
 
 /// F of [`fresnel`], written without branches (every case is a select) so
 /// that the loop over wavelengths in [`accumulate_fresnel`] vectorises and
-/// the one-wavelength case does not mispredict.
+/// the one-wavelength case does not mispredict. The three stages are
+/// separate functions so that that loop can pipeline them; composed, they
+/// are one formula.
 #[inline(always)]
 fn fresnel_at<const BLEND: bool>(facet: &FacetAngle, u0: f64, n_kappa: f64) -> f64 {
+    let r = modulus(facet, u0, n_kappa);
+    fresnel_from_root::<BLEND>(facet, u0, n_kappa, larger_root(facet, u0, r))
+}
+
+/// F's first square root: r = |N² − sin²χ| = sqrt(u² + 4n²κ²).
+#[inline(always)]
+fn modulus(facet: &FacetAngle, u0: f64, n_kappa: f64) -> f64 {
+    let u = u0 + facet.c2;
+    let two_nk = 2.0 * n_kappa;
+    (u * u + two_nk * two_nk).sqrt()
+}
+
+/// F's second square root: the larger of a and b from the
+/// cancellation-free sum, L = sqrt((r + |u|)/2) (the smaller is nκ/L).
+#[inline(always)]
+fn larger_root(facet: &FacetAngle, u0: f64, r: f64) -> f64 {
+    let u = u0 + facet.c2;
+    (0.5 * (r + u.abs())).sqrt()
+}
+
+/// F from L = [`larger_root`]: the rest of the formula, with its one
+/// division.
+#[inline(always)]
+fn fresnel_from_root<const BLEND: bool>(
+    facet: &FacetAngle,
+    u0: f64,
+    n_kappa: f64,
+    large: f64,
+) -> f64 {
     let FacetAngle { c, c2, s } = *facet;
     let u = u0 + c2;
-    let two_nk = 2.0 * n_kappa;
-    let r = (u * u + two_nk * two_nk).sqrt();
-    // The larger of a and b from the cancellation-free sum L = large; the
-    // smaller would be nκ/L. Instead of dividing, everything below is
+    // Instead of dividing by L for the smaller root, everything below is
     // scaled by L (A = aL, B = bL, C = cL; R⊥ and R∥'s factor are ratios of
     // forms of equal degree, so the scale cancels), which leaves one
     // division for the whole of F — the divider is what bounds the loop over
     // wavelengths. L = 0 only when nκ = 0 and u = 0, where a = b = 0 and the
     // scale is 1; nκ is 0 or at least [`NEGLIGIBLE_N_KAPPA`], so where u = 0
     // L is 0 or at least 1e-30 and the products below do not underflow.
-    let large = (0.5 * (r + u.abs())).sqrt();
     let scale = select::<BLEND>(large > 0.0, large, 1.0);
     let large2 = large * large;
     let u_positive = u >= 0.0;
@@ -185,35 +212,74 @@ fn fresnel_at<const BLEND: bool>(facet: &FacetAngle, u0: f64, n_kappa: f64) -> f
     f.min(1.0)
 }
 
+/// Wavelengths per group of [`FresnelSpectrum`]: a 512-bit vector of f64
+/// (two 256-bit ones with AVX2).
+const GROUP: usize = 8;
+
+/// [`GROUP`] wavelengths' values of one index part, aligned so that a
+/// 512-bit load never spans two cache lines.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[repr(C, align(64))]
+struct Group([f64; GROUP]);
+
 /// Per-wavelength indices in structure-of-arrays form, for
-/// [`accumulate_fresnel`].
+/// [`accumulate_fresnel`]: in groups of [`GROUP`] wavelengths, the last
+/// group padded with copies of the last wavelength (finite values the loop
+/// computes and discards, so that every group is a whole vector).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct FresnelSpectrum {
-    u0: Vec<f64>,
-    n_kappa: Vec<f64>,
+    u0: Vec<Group>,
+    n_kappa: Vec<Group>,
+    len: usize,
 }
 
 impl FresnelSpectrum {
     /// The spectrum of `indices`, in order.
     pub fn new(indices: impl IntoIterator<Item = FresnelIndex>) -> Self {
-        let (u0, n_kappa) = indices.into_iter().map(|i| (i.u0, i.n_kappa)).unzip();
-        FresnelSpectrum { u0, n_kappa }
+        let indices: Vec<FresnelIndex> = indices.into_iter().collect();
+        let groups = |part: fn(&FresnelIndex) -> f64| -> Vec<Group> {
+            indices
+                .chunks(GROUP)
+                .map(|chunk| {
+                    Group(std::array::from_fn(|j| {
+                        part(&chunk[j.min(chunk.len() - 1)])
+                    }))
+                })
+                .collect()
+        };
+        FresnelSpectrum {
+            u0: groups(|i| i.u0),
+            n_kappa: groups(|i| i.n_kappa),
+            len: indices.len(),
+        }
+    }
+
+    /// The number of wavelengths.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// True for a spectrum of no wavelengths.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
     }
 
     /// The index of wavelength `i`.
     pub fn index(&self, i: usize) -> FresnelIndex {
+        assert!(i < self.len, "wavelength {i} of {}", self.len);
         FresnelIndex {
-            u0: self.u0[i],
-            n_kappa: self.n_kappa[i],
+            u0: self.u0[i / GROUP].0[i % GROUP],
+            n_kappa: self.n_kappa[i / GROUP].0[i % GROUP],
         }
     }
 }
 
-/// `out[i] += scale · F(cos χ, index i)` for every wavelength: the one
-/// per-wavelength loop of a BRDF, compiled for AVX-512 and AVX2 as well as
-/// the baseline and chosen at run time. Identical, bit for bit, to calling
-/// [`fresnel`] per wavelength.
+/// `out[i] += scale · F(cos χ, index i)` for the first min(`out.len()`,
+/// `spectrum.len()`) wavelengths: the one per-wavelength loop of a BRDF,
+/// compiled for AVX-512 and AVX2 as well as the baseline and chosen at run
+/// time. Identical, bit for bit, to calling [`fresnel`] per wavelength.
 pub fn accumulate_fresnel(cos_chi: f64, spectrum: &FresnelSpectrum, scale: f64, out: &mut [f64]) {
+    let out = wavelengths_of(spectrum, out);
     if accumulate_one_wavelength(cos_chi, spectrum, scale, out) {
         return;
     }
@@ -237,6 +303,7 @@ pub(crate) fn accumulate_fresnel_inline(
     scale: f64,
     out: &mut [f64],
 ) {
+    let out = wavelengths_of(spectrum, out);
     if accumulate_one_wavelength(cos_chi, spectrum, scale, out) {
         return;
     }
@@ -249,9 +316,16 @@ pub(crate) fn accumulate_fresnel_inline(
     )
 }
 
+/// The slots of `out` that `spectrum` has wavelengths for.
+#[inline(always)]
+fn wavelengths_of<'a>(spectrum: &FresnelSpectrum, out: &'a mut [f64]) -> &'a mut [f64] {
+    let n = spectrum.len.min(out.len());
+    &mut out[..n]
+}
+
 /// One wavelength: no loop to vectorise, no dispatch to pay for. Adds its
-/// term and returns true, or does nothing and returns false for a spectrum
-/// of another length.
+/// term and returns true, or does nothing and returns false for more
+/// wavelengths.
 #[inline(always)]
 fn accumulate_one_wavelength(
     cos_chi: f64,
@@ -259,19 +333,88 @@ fn accumulate_one_wavelength(
     scale: f64,
     out: &mut [f64],
 ) -> bool {
-    if let ([slot], [u0], [n_kappa]) = (&mut *out, &spectrum.u0[..], &spectrum.n_kappa[..]) {
-        *slot += scale * fresnel_at::<false>(&FacetAngle::new(cos_chi), *u0, *n_kappa);
+    if let [slot] = out {
+        let index = spectrum.index(0);
+        *slot += scale * fresnel_at::<false>(&FacetAngle::new(cos_chi), index.u0, index.n_kappa);
         return true;
     }
     false
 }
 
-/// The loop over wavelengths of [`accumulate_fresnel`].
+/// The loop over wavelengths of [`accumulate_fresnel`], a group of
+/// [`GROUP`] wavelengths at a time and software-pipelined: F's two square
+/// roots and its division are a chain of long latencies, and written as one
+/// loop body the processor holds too few groups in flight to keep its
+/// divider busy. Here each step computes the first root of group g + 2,
+/// the second of group g + 1 and the rest of F for group g, three
+/// independent chains. The operations on each wavelength are those of
+/// [`fresnel_at`], so the values are the same to the bit.
+/// (BENCHMARKS.md, "The exact spectrum pipelined".)
 #[inline(always)]
-fn fresnel_row(facet: FacetAngle, u0: &[f64], n_kappa: &[f64], scale: f64, out: &mut [f64]) {
-    for ((slot, &u0), &nk) in out.iter_mut().zip(u0).zip(n_kappa) {
-        *slot += scale * fresnel_at::<true>(&facet, u0, nk);
+fn fresnel_row(facet: FacetAngle, u0: &[Group], n_kappa: &[Group], scale: f64, out: &mut [f64]) {
+    let groups = out.len().div_ceil(GROUP);
+    let (u0, n_kappa) = (&u0[..groups], &n_kappa[..groups]);
+    if groups == 0 {
+        return;
     }
+    let mut r = if groups > 1 {
+        first_roots(&facet, &u0[1], &n_kappa[1])
+    } else {
+        [0.0; GROUP]
+    };
+    let mut large = second_roots(&facet, &u0[0], &first_roots(&facet, &u0[0], &n_kappa[0]));
+    let (whole, tail) = out.as_chunks_mut::<GROUP>();
+    for g in 0..groups {
+        let r_next = if g + 2 < groups {
+            first_roots(&facet, &u0[g + 2], &n_kappa[g + 2])
+        } else {
+            [0.0; GROUP]
+        };
+        let large_next = if g + 1 < groups {
+            second_roots(&facet, &u0[g + 1], &r)
+        } else {
+            [0.0; GROUP]
+        };
+        let (u0, n_kappa) = (&u0[g].0, &n_kappa[g].0);
+        let mut f = [0.0; GROUP];
+        for (((f, &u0), &n_kappa), &large) in f.iter_mut().zip(u0).zip(n_kappa).zip(&large) {
+            *f = scale * fresnel_from_root::<true>(&facet, u0, n_kappa, large);
+        }
+        match whole.get_mut(g) {
+            Some(slots) => {
+                for (slot, f) in slots.iter_mut().zip(f) {
+                    *slot += f;
+                }
+            }
+            None => {
+                for (slot, f) in tail.iter_mut().zip(f) {
+                    *slot += f;
+                }
+            }
+        }
+        large = large_next;
+        r = r_next;
+    }
+}
+
+/// [`modulus`] of a group.
+#[inline(always)]
+fn first_roots(facet: &FacetAngle, u0: &Group, n_kappa: &Group) -> [f64; GROUP] {
+    let mut r = [0.0; GROUP];
+    for ((r, &u0), &n_kappa) in r.iter_mut().zip(&u0.0).zip(&n_kappa.0) {
+        *r = modulus(facet, u0, n_kappa);
+    }
+    r
+}
+
+/// [`larger_root`] of a group.
+#[inline(always)]
+fn second_roots(facet: &FacetAngle, u0: &Group, r: &[f64; GROUP]) -> [f64; GROUP] {
+    let mut large = [0.0; GROUP];
+    for ((large, &u0), &r) in large.iter_mut().zip(&u0.0).zip(r) {
+        *large = larger_root(facet, u0, r);
+    }
+    large
 }
 
 #[multiversion::multiversion(targets(
@@ -281,8 +424,8 @@ fn fresnel_row(facet: FacetAngle, u0: &[f64], n_kappa: &[f64], scale: f64, out: 
 ))]
 fn accumulate_fresnel_dispatch(
     facet: FacetAngle,
-    u0: &[f64],
-    n_kappa: &[f64],
+    u0: &[Group],
+    n_kappa: &[Group],
     scale: f64,
     out: &mut [f64],
 ) {
@@ -390,6 +533,9 @@ mod tests {
 
     #[test]
     fn the_spectral_loop_equals_the_scalar_function_bit_for_bit() {
+        // Every case of the formula (κ = 0 and u < 0, u ≥ 0, a ≈ c, the
+        // index-matched interface) at every length up to five groups, so
+        // every tail of the last group and every depth of the pipeline.
         let indices: Vec<FresnelIndex> = (0..37)
             .map(|i| {
                 FresnelIndex::new(
@@ -399,14 +545,51 @@ mod tests {
             })
             .chain([FresnelIndex::new(1.0, 0.0), FresnelIndex::new(0.6, 0.0)])
             .collect();
-        let spectrum = FresnelSpectrum::new(indices.iter().copied());
-        for c in [0.0, 1e-9, 0.3, 0.65, 0.99, 1.0] {
-            let mut out = vec![0.5; indices.len()];
-            accumulate_fresnel(c, &spectrum, 2.0, &mut out);
-            for (o, idx) in out.iter().zip(&indices) {
-                assert_eq!(*o, 0.5 + 2.0 * fresnel(c, *idx));
+        for len in 0..=indices.len() {
+            let spectrum = FresnelSpectrum::new(indices[..len].iter().copied());
+            assert_eq!(spectrum.len(), len);
+            for c in [0.0, 1e-9, 0.3, 0.65, 0.99, 1.0] {
+                // A longer output: only the spectrum's wavelengths are added to.
+                let mut out = vec![0.5; len + 3];
+                accumulate_fresnel(c, &spectrum, 2.0, &mut out);
+                for (i, o) in out.iter().enumerate() {
+                    let expected = match indices[..len].get(i) {
+                        Some(index) => 0.5 + 2.0 * fresnel(c, *index),
+                        None => 0.5,
+                    };
+                    assert_eq!(*o, expected, "length {len}, wavelength {i}, cos χ {c}");
+                }
+                // The loop as compiled for the baseline, not the run-time
+                // instruction set: the same values.
+                let mut baseline = vec![0.5; len + 3];
+                fresnel_row(
+                    FacetAngle::new(c),
+                    &spectrum.u0,
+                    &spectrum.n_kappa,
+                    2.0,
+                    &mut baseline[..len],
+                );
+                assert_eq!(baseline, out);
+                // A shorter one: its first wavelengths only.
+                let mut out = vec![0.5; len / 2];
+                accumulate_fresnel(c, &spectrum, 2.0, &mut out);
+                for (o, index) in out.iter().zip(&indices) {
+                    assert_eq!(*o, 0.5 + 2.0 * fresnel(c, *index));
+                }
             }
         }
+    }
+
+    #[test]
+    fn a_spectrum_returns_the_indices_it_was_built_from() {
+        let indices: Vec<FresnelIndex> = (0..19)
+            .map(|i| FresnelIndex::new(0.1 + 0.2 * i as f64, 0.5 * i as f64))
+            .collect();
+        let spectrum = FresnelSpectrum::new(indices.iter().copied());
+        for (i, index) in indices.iter().enumerate() {
+            assert_eq!(spectrum.index(i), *index);
+        }
+        assert!(FresnelSpectrum::new([]).is_empty());
     }
 
     #[test]
