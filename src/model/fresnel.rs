@@ -223,9 +223,10 @@ const GROUP: usize = 8;
 struct Group([f64; GROUP]);
 
 /// Per-wavelength indices in structure-of-arrays form, for
-/// [`accumulate_fresnel`]: in groups of [`GROUP`] wavelengths, the last
-/// group padded with copies of the last wavelength (finite values the loop
-/// computes and discards, so that every group is a whole vector).
+/// [`accumulate_fresnel`]: in groups of eight wavelengths (a 512-bit
+/// vector), the last group padded with copies of the last wavelength
+/// (finite values the loop computes and discards, so that every group is a
+/// whole vector).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct FresnelSpectrum {
     u0: Vec<Group>,
