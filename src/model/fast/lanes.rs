@@ -576,6 +576,13 @@ pub(super) fn rows_dispatch(
     start: usize,
     out: &mut [f64],
 ) -> f32 {
+    rows(series, lobes, start, out)
+}
+
+/// The body of [`rows_dispatch`], inlined into each of its versions (and
+/// callable as compiled for the baseline, which the tests compare).
+#[inline(always)]
+fn rows(series: &SpectralSeries, lobes: &LaneLobes, start: usize, out: &mut [f64]) -> f32 {
     let nl = series.wavelengths;
     let mut largest_bits = 0u32;
     for (i, row) in out.chunks_exact_mut(nl).enumerate() {
@@ -675,6 +682,11 @@ mod tests {
             let n = lobes.scale.len() - 1;
             let mut out = vec![f64::NAN; n * nl];
             let lower = rows_dispatch(&series, &lobes, 1, &mut out);
+            // The kernel as compiled for the baseline, not the run-time
+            // instruction set: the same values and bound.
+            let mut baseline = vec![f64::NAN; n * nl];
+            assert_eq!(rows(&series, &lobes, 1, &mut baseline), lower, "{nl} λ");
+            assert_eq!(baseline, out, "{nl} λ");
             let mut want_lower = 0.0f32;
             for i in 0..n {
                 let lane = i + 1;
