@@ -875,3 +875,45 @@ fn the_deployments_environment_is_read_by_glint_serve() {
         );
     }
 }
+
+/// Every flag of `glint serve` has a row in the README's table of options,
+/// with its environment variable (`[env: NAME=]` in the help): an option
+/// added to the binary cannot stay undocumented.
+#[test]
+fn every_serve_option_is_in_the_readmes_table() {
+    let help = Command::new(GLINT)
+        .args(["serve", "--help"])
+        .output()
+        .unwrap();
+    assert!(help.status.success());
+    let help = String::from_utf8(help.stdout).unwrap();
+    let readme = std::fs::read_to_string("README.md").unwrap();
+    // Each option's entry: its flag line, then its description up to the
+    // next flag, where clap prints the variable.
+    let mut entries: Vec<(String, Option<String>)> = Vec::new();
+    for line in help.lines() {
+        let trimmed = line.trim_start();
+        if let Some(flag) = trimmed.strip_prefix("--") {
+            let flag = flag.split_whitespace().next().unwrap().to_string();
+            entries.push((flag, None));
+        } else if let (Some(start), Some(entry)) = (trimmed.find("[env: "), entries.last_mut()) {
+            let name = &trimmed[start + "[env: ".len()..];
+            entry.1 = Some(name[..name.find('=').unwrap()].to_string());
+        }
+    }
+    let flags: Vec<&str> = entries.iter().map(|(f, _)| f.as_str()).collect();
+    assert!(flags.contains(&"work-per-thread-second"), "{flags:?}");
+    for (flag, variable) in entries.iter().filter(|(f, _)| f != "help") {
+        let row = readme
+            .lines()
+            .find(|l| l.starts_with(&format!("| `--{flag}")))
+            .unwrap_or_else(|| panic!("README.md's options table has no row for --{flag}"));
+        let variable = variable
+            .as_ref()
+            .unwrap_or_else(|| panic!("--{flag} has no environment variable"));
+        assert!(
+            row.contains(&format!("`{variable}`")),
+            "README.md's row for --{flag} does not name {variable}: {row}"
+        );
+    }
+}

@@ -70,6 +70,13 @@ spec:
               value: json
             - name: RUST_LOG
               value: info
+            # Evaluations one thread does a second on the slowest path: a
+            # request's work limit is this x the pod's threads x 60 s (413
+            # beyond it). 1e7 fits the release build on the development
+            # machine; lower it for slower nodes so that what is admitted
+            # finishes within the time limit.
+            - name: GLINT_WORK_PER_THREAD_SECOND
+              value: "1e7"
           resources:
             requests:
               cpu: "1"
