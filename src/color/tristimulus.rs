@@ -76,6 +76,7 @@ pub enum Method {
 
 /// Why weights cannot be built for a request.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum WeightsError {
     /// A wavelength outside the CIE tables.
     #[error("colour wavelengths must lie within 380–780 nm, where the CIE 1 nm tables are defined (got {0} nm)")]

@@ -43,6 +43,7 @@ pub use varnish::{Varnish, VarnishIndex};
 /// A model value the physics forbids, refused by the constructors of the
 /// model's types.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum ModelError {
     /// A slope r.m.s. that is not positive and finite.
     #[error("{name} = {value} must be a positive, finite slope r.m.s.")]

@@ -41,6 +41,7 @@ pub struct Camera {
 
 /// Why a camera was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum CameraError {
     /// `look_at` at the position, or `up` along the viewing direction.
     #[error(

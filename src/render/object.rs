@@ -60,6 +60,7 @@ pub struct Hit {
 
 /// Why an object was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum ObjectError {
     /// A size that is not positive and finite.
     #[error("{0} must be positive and finite")]

@@ -20,6 +20,7 @@ mod embedded {
 
 /// Errors from loading or sampling tables.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum DataError {
     /// A malformed file, with the file and 1-based line at fault.
     #[error("{file}, line {line}: {message}")]
