@@ -154,10 +154,10 @@ fn parse_viewing(
     format: Format,
 ) -> Result<Viewing, ApiError> {
     let illuminant = parse_illuminant(obj.get("illuminant"))?;
-    let observer = match obj.opt_choice("observer", &["CIE1931_2", "CIE1964_10"])? {
-        Some("CIE1964_10") => Observer::Cie1964,
-        _ => Observer::Cie1931,
-    };
+    let observer = obj
+        .opt_choice("observer", &Observer::NAMES)?
+        .and_then(Observer::from_name)
+        .unwrap_or(Observer::Cie1931);
     let method = match obj.opt_choice("method", &["integrate", "astm-e308"])? {
         Some("astm-e308") => Method::AstmE308,
         _ => Method::Integrate,

@@ -538,10 +538,10 @@ pub fn parse_render(
         "the camera: position, look_at, up, projection, width, height",
     )?)?;
     let lights = parse_lights(obj.required("lights", "a list of lights")?)?;
-    let observer = match obj.opt_choice("observer", &["CIE1931_2", "CIE1964_10"])? {
-        Some("CIE1964_10") => Observer::Cie1964,
-        _ => Observer::Cie1931,
-    };
+    let observer = obj
+        .opt_choice("observer", &Observer::NAMES)?
+        .and_then(Observer::from_name)
+        .unwrap_or(Observer::Cie1931);
     let (display, bit_depth) = parse_output(obj.get("output"))?;
     // One grid for every light: the finest of their default colour grids.
     let step = lights

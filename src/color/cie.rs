@@ -22,12 +22,24 @@ pub enum Observer {
 }
 
 impl Observer {
+    /// Every observer.
+    pub const ALL: [Observer; 2] = [Observer::Cie1931, Observer::Cie1964];
+
+    /// The API names of [`Self::ALL`], in its order: what `"observer"`
+    /// accepts.
+    pub const NAMES: [&'static str; 2] = ["CIE1931_2", "CIE1964_10"];
+
     /// The API name.
     pub fn as_str(&self) -> &'static str {
         match self {
             Observer::Cie1931 => "CIE1931_2",
             Observer::Cie1964 => "CIE1964_10",
         }
+    }
+
+    /// The observer of an API name, if it is one.
+    pub fn from_name(name: &str) -> Option<Observer> {
+        Observer::ALL.into_iter().find(|o| o.as_str() == name)
     }
 
     /// x̄, ȳ, z̄ at 380 + i nm.
@@ -123,6 +135,12 @@ mod tests {
     fn an_observers_name_is_the_apis() {
         assert_eq!(Observer::Cie1931.as_str(), "CIE1931_2");
         assert_eq!(Observer::Cie1964.as_str(), "CIE1964_10");
+        assert_eq!(Observer::NAMES, Observer::ALL.map(|o| o.as_str()));
+        for o in Observer::ALL {
+            assert_eq!(Observer::from_name(o.as_str()), Some(o));
+        }
+        assert_eq!(Observer::from_name("cie1931_2"), None);
+        assert_eq!(Observer::from_name("2"), None);
     }
 
     #[test]

@@ -387,18 +387,20 @@ fn viewing(
         (None, None) => Illuminant::Standard(StandardIlluminant::D50),
     };
     let observer_name = match obj.get("observer") {
-        Some(v) => Some(choice(v, "observer", &["CIE1931_2", "CIE1964_10"])?.to_string()),
+        Some(v) => Some(choice(v, "observer", &Observer::NAMES)?.to_string()),
         None => document.observer.clone(),
     };
     let observer = match observer_name.as_deref() {
-        None | Some("CIE1931_2") => Observer::Cie1931,
-        Some("CIE1964_10") => Observer::Cie1964,
-        Some(other) => {
-            return Err(ApiError::invalid(
-                "observer",
-                format!("the document's observer '{other}' is neither 2° nor 10°; give \"observer\" in the request"),
-            ))
-        }
+        None => Observer::Cie1931,
+        Some(name) => match Observer::from_name(name) {
+            Some(observer) => observer,
+            None => {
+                return Err(ApiError::invalid(
+                    "observer",
+                    format!("the document's observer '{name}' is neither 2° nor 10°; give \"observer\" in the request"),
+                ))
+            }
+        },
     };
     let method = match obj.opt_choice("method", &["integrate", "astm-e308"])? {
         Some("astm-e308") => Method::AstmE308,
