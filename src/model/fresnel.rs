@@ -590,6 +590,8 @@ mod tests {
         for (i, index) in indices.iter().enumerate() {
             assert_eq!(spectrum.index(i), *index);
         }
+        assert_eq!(spectrum.len(), 19);
+        assert!(!spectrum.is_empty());
         assert!(FresnelSpectrum::new([]).is_empty());
     }
 
