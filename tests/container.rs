@@ -850,17 +850,22 @@ fn the_kubernetes_manifests_agree_with_the_image() {
     );
 }
 
-/// Every `GLINT_*` variable the Deployment sets is one `glint serve` reads
-/// (`[env: NAME=]` in its help): a renamed flag cannot leave the manifest
-/// setting nothing.
-#[test]
-fn the_deployments_environment_is_read_by_glint_serve() {
+/// `glint serve --help`.
+fn serve_help() -> String {
     let help = Command::new(GLINT)
         .args(["serve", "--help"])
         .output()
         .unwrap();
     assert!(help.status.success());
-    let help = String::from_utf8(help.stdout).unwrap();
+    String::from_utf8(help.stdout).unwrap()
+}
+
+/// Every `GLINT_*` variable the Deployment sets is one `glint serve` reads
+/// (`[env: NAME=]` in its help): a renamed flag cannot leave the manifest
+/// setting nothing.
+#[test]
+fn the_deployments_environment_is_read_by_glint_serve() {
+    let help = serve_help();
     let manifest = std::fs::read_to_string("deploy/kubernetes/deployment.yaml").unwrap();
     let names: Vec<&str> = manifest
         .lines()
@@ -881,12 +886,7 @@ fn the_deployments_environment_is_read_by_glint_serve() {
 /// added to the binary cannot stay undocumented.
 #[test]
 fn every_serve_option_is_in_the_readmes_table() {
-    let help = Command::new(GLINT)
-        .args(["serve", "--help"])
-        .output()
-        .unwrap();
-    assert!(help.status.success());
-    let help = String::from_utf8(help.stdout).unwrap();
+    let help = serve_help();
     let readme = std::fs::read_to_string("README.md").unwrap();
     // Each option's entry: its flag line, then its description up to the
     // next flag, where clap prints the variable.
