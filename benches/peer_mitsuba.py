@@ -22,10 +22,10 @@ directions in its local frame (wi, wo):
   81-wavelength figures (`brdf_exact_81lambda`, `brdf_fast_81lambda`: samples
   per (geometry, wavelength), from the f64 pairs, into f64 spectra).
 
-Then `glint bench --json` at the same thread count, in the same run, and the
-ratios. Glint's fast 1-wavelength figure is from f32 pairs in the stroke
-frame (h, cos psi, cos theta), and again from the f64 pairs its exact path
-starts from.
+Then `glint bench --json` (its four BRDF measurements, `--only`) at the same
+thread count, in the same run, and the ratios. Glint's fast 1-wavelength
+figure is from f32 pairs in the stroke frame (h, cos psi, cos theta), and
+again from the f64 pairs its exact path starts from.
 """
 
 import argparse
@@ -95,7 +95,8 @@ def glint_rates(threads):
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     subprocess.run(["cargo", "build", "--release", "--quiet"], cwd=root, check=True)
     out = subprocess.run(
-        [os.path.join(root, "target/release/glint"), "bench", "--json", "--threads", str(threads)],
+        [os.path.join(root, "target/release/glint"), "bench", "--json", "--threads", str(threads),
+         "--only", "brdf_exact_1lambda,brdf_fast_1lambda,brdf_exact_81lambda,brdf_fast_81lambda"],
         cwd=root, check=True, capture_output=True, text=True,
     ).stdout
     return json.loads(out)["results"]

@@ -321,54 +321,90 @@ fn colors_per_s(db: &Database, duration: Duration) -> f64 {
     rounds * per_round as f64
 }
 
-/// Measures everything; `seconds` per measurement. Runs on a worker of the
-/// pool, so that a round's parallel loop does not first have to wake the
-/// pool from outside (which costs tens of µs a round with one thread).
-pub fn run(seconds: f64) -> Value {
-    rayon::scope(|_| measure(seconds))
+/// The measurements, by the names of their results (`glint bench --only`).
+pub const MEASUREMENTS: [&str; 6] = [
+    "brdf_exact_1lambda",
+    "brdf_fast_1lambda",
+    "brdf_exact_81lambda",
+    "brdf_fast_81lambda",
+    "color_default",
+    "render_512",
+];
+
+/// Measures the named [`MEASUREMENTS`] (every one when `only` is empty);
+/// `seconds` per measurement. Runs on a worker of the pool, so that a
+/// round's parallel loop does not first have to wake the pool from outside
+/// (which costs tens of µs a round with one thread).
+pub fn run(seconds: f64, only: &[String]) -> Value {
+    rayon::scope(|_| measure(seconds, only))
 }
 
-fn measure(seconds: f64) -> Value {
+fn measure(seconds: f64, only: &[String]) -> Value {
     let duration = Duration::from_secs_f64(seconds);
+    let wanted = |name: &str| only.is_empty() || only.iter().any(|o| o == name);
     let pairs = random_pairs(1 << 16, 0x9E37_79B9_7F4A_7C15);
-    let one = brdf_samples_per_s(&pairs, 1, duration);
-    let spectral = brdf_samples_per_s(&pairs[..1 << 13], 81, duration);
-    let fast_rates = fast_samples_per_s(&pairs, duration);
-    let (fast_spectral, fast_spectral_error) =
-        fast_spectral_samples_per_s(&pairs[..1 << 13], duration);
-    let setup = fast_setup_us(duration / 4);
-    let db = Database::embedded();
-    let colors = colors_per_s(&db, duration);
-    let render = render_seconds(&db, duration);
-    let threads = rayon::current_num_threads();
-    json!({
-        "threads": threads,
-        "figures": figures_note(threads),
-        "results": {
-            "brdf_exact_1lambda": {"samples_per_s": one},
-            "brdf_fast_1lambda": {
+    let mut results = serde_json::Map::new();
+    if wanted("brdf_exact_1lambda") {
+        let one = brdf_samples_per_s(&pairs, 1, duration);
+        results.insert("brdf_exact_1lambda".into(), json!({"samples_per_s": one}));
+    }
+    if wanted("brdf_fast_1lambda") {
+        let fast_rates = fast_samples_per_s(&pairs, duration);
+        let setup = fast_setup_us(duration / 4);
+        results.insert(
+            "brdf_fast_1lambda".into(),
+            json!({
                 "samples_per_s": fast_rates.from_f32,
                 "samples_per_s_from_f64_pairs": fast_rates.from_f64,
                 "max_rel_error": fast_rates.max_rel_error,
                 "error_bound": fast::REL_ERROR,
                 "recomputed_exactly": fast_rates.recomputed as f64 / pairs.len() as f64,
                 "setup_us_per_wavelength": setup,
-            },
-            "brdf_exact_81lambda": {"samples_per_s": spectral, "ns_per_81_wavelength_spectrum": 81e9 / spectral},
-            "brdf_fast_81lambda": {
+            }),
+        );
+    }
+    if wanted("brdf_exact_81lambda") {
+        let spectral = brdf_samples_per_s(&pairs[..1 << 13], 81, duration);
+        results.insert(
+            "brdf_exact_81lambda".into(),
+            json!({"samples_per_s": spectral, "ns_per_81_wavelength_spectrum": 81e9 / spectral}),
+        );
+    }
+    if wanted("brdf_fast_81lambda") {
+        let (fast_spectral, fast_spectral_error) =
+            fast_spectral_samples_per_s(&pairs[..1 << 13], duration);
+        results.insert(
+            "brdf_fast_81lambda".into(),
+            json!({
                 "samples_per_s": fast_spectral,
                 "ns_per_81_wavelength_spectrum": 81e9 / fast_spectral,
                 "max_rel_error": fast_spectral_error,
                 "error_bound": fast::REL_ERROR,
-            },
-            "color_default": {"colors_per_s": colors},
-            "render_512": {
+            }),
+        );
+    }
+    let db = Database::embedded();
+    if wanted("color_default") {
+        let colors = colors_per_s(&db, duration);
+        results.insert("color_default".into(), json!({"colors_per_s": colors}));
+    }
+    if wanted("render_512") {
+        let render = render_seconds(&db, duration);
+        results.insert(
+            "render_512".into(),
+            json!({
                 "exact_s": render.exact,
                 "fast_s": render.fast,
                 "fast_max_rel_error": render.max_rel_error,
                 "evaluations": render.evaluations,
-            },
-        }
+            }),
+        );
+    }
+    let threads = rayon::current_num_threads();
+    json!({
+        "threads": threads,
+        "figures": figures_note(threads),
+        "results": results,
     })
 }
 
@@ -384,49 +420,78 @@ fn figures_note(threads: usize) -> String {
     }
 }
 
-/// The human-readable table of `run`'s result.
+/// The human-readable table of `run`'s result: a row per measurement made.
 pub fn table(result: &Value) -> String {
     let r = &result["results"];
     let m = |v: &Value| v.as_f64().map_or("—".to_string(), |x| format!("{:.3e}", x));
-    format!(
-        "glint bench ({} threads; figures {})\n\
-         | measurement | value |\n|---|---|\n\
-         | brdf_exact_1lambda | {} samples/s |\n\
-         | brdf_exact_81lambda | {} samples/s ({:.0} ns per 81-λ spectrum) |\n\
-         | brdf_fast_1lambda | {} samples/s from f32 pairs, {} from f64 pairs; max error {} (bound {:e}), {:.2} % recomputed exactly |\n\
-         | brdf_fast_81lambda | {} samples/s ({:.0} ns per 81-λ spectrum); max error {} |\n\
-         | color_default | {} colours/s |\n\
-         | render_512 | exact {:.3} s, fast {:.3} s (max error {} above 1e-3 of the brightest; {} geometries) |\n",
+    let f = |v: &Value| v.as_f64().unwrap_or(f64::NAN);
+    let mut out = format!(
+        "glint bench ({} threads; figures {})\n| measurement | value |\n|---|---|\n",
         result["threads"],
         result["figures"].as_str().unwrap_or("for all threads"),
-        m(&r["brdf_exact_1lambda"]["samples_per_s"]),
-        m(&r["brdf_exact_81lambda"]["samples_per_s"]),
-        r["brdf_exact_81lambda"]["ns_per_81_wavelength_spectrum"]
-            .as_f64()
-            .unwrap_or(f64::NAN),
-        m(&r["brdf_fast_1lambda"]["samples_per_s"]),
-        m(&r["brdf_fast_1lambda"]["samples_per_s_from_f64_pairs"]),
-        m(&r["brdf_fast_1lambda"]["max_rel_error"]),
-        fast::REL_ERROR,
-        100.0 * r["brdf_fast_1lambda"]["recomputed_exactly"]
-            .as_f64()
-            .unwrap_or(f64::NAN),
-        m(&r["brdf_fast_81lambda"]["samples_per_s"]),
-        r["brdf_fast_81lambda"]["ns_per_81_wavelength_spectrum"]
-            .as_f64()
-            .unwrap_or(f64::NAN),
-        m(&r["brdf_fast_81lambda"]["max_rel_error"]),
-        m(&r["color_default"]["colors_per_s"]),
-        r["render_512"]["exact_s"].as_f64().unwrap_or(f64::NAN),
-        r["render_512"]["fast_s"].as_f64().unwrap_or(f64::NAN),
-        m(&r["render_512"]["fast_max_rel_error"]),
-        r["render_512"]["evaluations"],
-    )
+    );
+    for name in MEASUREMENTS {
+        let v = &r[name];
+        if v.is_null() {
+            continue;
+        }
+        let value = match name {
+            "brdf_exact_1lambda" => format!("{} samples/s", m(&v["samples_per_s"])),
+            "brdf_exact_81lambda" => format!(
+                "{} samples/s ({:.0} ns per 81-λ spectrum)",
+                m(&v["samples_per_s"]),
+                f(&v["ns_per_81_wavelength_spectrum"])
+            ),
+            "brdf_fast_1lambda" => format!(
+                "{} samples/s from f32 pairs, {} from f64 pairs; max error {} (bound {:e}), {:.2} % recomputed exactly",
+                m(&v["samples_per_s"]),
+                m(&v["samples_per_s_from_f64_pairs"]),
+                m(&v["max_rel_error"]),
+                fast::REL_ERROR,
+                100.0 * f(&v["recomputed_exactly"])
+            ),
+            "brdf_fast_81lambda" => format!(
+                "{} samples/s ({:.0} ns per 81-λ spectrum); max error {}",
+                m(&v["samples_per_s"]),
+                f(&v["ns_per_81_wavelength_spectrum"]),
+                m(&v["max_rel_error"])
+            ),
+            "color_default" => format!("{} colours/s", m(&v["colors_per_s"])),
+            "render_512" => format!(
+                "exact {:.3} s, fast {:.3} s (max error {} above 1e-3 of the brightest; {} geometries)",
+                f(&v["exact_s"]),
+                f(&v["fast_s"]),
+                m(&v["fast_max_rel_error"]),
+                v["evaluations"]
+            ),
+            _ => v.to_string(),
+        };
+        out.push_str(&format!("| {name} | {value} |\n"));
+    }
+    out
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `--only` measures what it names and nothing else, and the table has
+    /// a row for each measurement made.
+    #[test]
+    fn only_the_named_measurements_are_made() {
+        let result = run(0.01, &["brdf_exact_1lambda".to_string()]);
+        let results = result["results"].as_object().unwrap();
+        assert_eq!(results.keys().collect::<Vec<_>>(), ["brdf_exact_1lambda"]);
+        assert!(
+            results["brdf_exact_1lambda"]["samples_per_s"]
+                .as_f64()
+                .unwrap()
+                > 0.0
+        );
+        let table = table(&result);
+        assert!(table.contains("| brdf_exact_1lambda | "), "{table}");
+        assert_eq!(table.matches("lambda |").count(), 1, "{table}");
+    }
 
     #[test]
     fn random_directions_are_unit_and_above_the_surface() {

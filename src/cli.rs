@@ -76,6 +76,9 @@ pub enum Command {
         /// Seconds per measurement.
         #[arg(long, default_value_t = 2.0)]
         seconds: f64,
+        /// Only these measurements (comma-separated; default: all).
+        #[arg(long, value_delimiter = ',', value_parser = clap::builder::PossibleValuesParser::new(crate::bench::MEASUREMENTS))]
+        only: Vec<String>,
     },
     /// GET a running service's URL and exit 0 if it answers 200, 1
     /// otherwise with the reason on one line: the container's health check
@@ -222,6 +225,7 @@ pub fn run(cli: Cli) -> i32 {
             json,
             threads,
             seconds,
+            only,
         } => {
             if let Some(n) = threads {
                 if let Err(e) = rayon::ThreadPoolBuilder::new()
@@ -236,7 +240,7 @@ pub fn run(cli: Cli) -> i32 {
                 eprintln!("glint: --seconds must be between 0 and 600");
                 return 2;
             }
-            let result = crate::bench::run(seconds);
+            let result = crate::bench::run(seconds, &only);
             if json {
                 println!("{result}");
             } else {
