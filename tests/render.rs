@@ -409,7 +409,11 @@ async fn a_fast_render_is_within_the_fast_promise_of_the_exact_one() {
     }
     assert!(relative > 1000, "{relative} pixels held relative");
     // A second lamp of 5° is integrated exactly, and the plan says so; the
-    // first lamp's geometries still go through the fast path.
+    // first lamp's geometries still go through the fast path. (A smaller
+    // picture: each of its pixels is an integral, and a debug build of the
+    // tests took most of the 60 s time limit over 72 × 72 of them.)
+    fast["camera"]["width"] = json!(24);
+    fast["camera"]["height"] = json!(24);
     fast["lights"].as_array_mut().unwrap().push(
         json!({"type": "directional", "direction": [1, -2, 1], "irradiance": 1, "angular_diameter_deg": 5}),
     );
