@@ -64,13 +64,14 @@ fn sample(text: &str, name: &str, labels: &str) -> f64 {
         .unwrap_or(0.0)
 }
 
-/// A scan that takes seconds in a debug build: 353 two-dimensional
-/// point-source integrals at 41 wavelengths.
+/// A scan that takes tens of seconds in a debug build (and well under the
+/// 60 s time limit): 177 two-dimensional point-source integrals at 41
+/// wavelengths.
 fn long_scan() -> Value {
     json!({
         "material": {"metal": "fe"}, "roughness": {"m": 0.1},
         "light": {"type": "point", "distance": 100, "sample_radius": 30},
-        "geometry": {"incidence_deg": 30, "observation_deg": {"start": 0, "stop": 88, "step": 0.25}},
+        "geometry": {"incidence_deg": 30, "observation_deg": {"start": 0, "stop": 88, "step": 0.5}},
         "wavelengths_nm": {"start": 380, "stop": 780, "step": 10}
     })
 }
