@@ -383,13 +383,13 @@ fn measure(seconds: f64, only: &[String]) -> Value {
             }),
         );
     }
-    let db = Database::embedded();
-    if wanted("color_default") {
-        let colors = colors_per_s(&db, duration);
+    let db = (wanted("color_default") || wanted("render_512")).then(Database::embedded);
+    if let (true, Some(db)) = (wanted("color_default"), &db) {
+        let colors = colors_per_s(db, duration);
         results.insert("color_default".into(), json!({"colors_per_s": colors}));
     }
-    if wanted("render_512") {
-        let render = render_seconds(&db, duration);
+    if let (true, Some(db)) = (wanted("render_512"), &db) {
+        let render = render_seconds(db, duration);
         results.insert(
             "render_512".into(),
             json!({
